@@ -1,0 +1,124 @@
+// The one interface every acceleration structure implements, and the batch adapter through
+// which each technique's per-ray traversal templates are reached.
+//
+// The harness calls an accelerator once per batch of rays (one virtual call per batch); inside,
+// each technique runs its own `closest<Stats>` / `any<Stats>` templates per ray. Traversal is
+// const and thread-safe: per-ray scratch state (stacks, grid mailboxes) lives on the caller's
+// stack or in the batch call, never in the structure.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "memory_budget.h"
+#include "ray.h"
+#include "scene.h"
+#include "stats.h"
+
+namespace rb {
+
+/// What an accelerator can answer; the runner records `unsupported` for anything else.
+enum Capability : uint32_t {
+    kClosestHit = 1u << 0,   ///< closest-hit queries
+    kAnyHit = 1u << 1,       ///< any-hit (occlusion) queries
+    kSpheres = 1u << 2,      ///< scenes with analytic spheres
+    kMotion = 1u << 3,       ///< scenes with moving primitives (rays carry a time)
+    kCounters = 1u << 4,     ///< reports traversal counters in the counted pass
+    kLazyBuild = 1u << 5,    ///< builds part of itself during the first queries
+    kSharedTests = 1u << 6,  ///< uses the shared primitive tests: hits must equal brute's exactly
+};
+
+struct BuildContext {
+    const Scene& scene;
+    MemoryBudget& budget;
+    int threads = 1;  ///< threads a parallel builder may use
+};
+
+/// Post-build structure statistics, as (name, value) pairs in a fixed order per technique:
+/// nodes, leaves, max_depth, sah_cost, refs_per_prim, empty_cell_fraction, ...
+using StructureStats = std::vector<std::pair<std::string, double>>;
+
+class Accelerator {
+public:
+    virtual ~Accelerator() = default;
+
+    virtual uint32_t capabilities() const = 0;
+
+    /// Builds over the scene, which must outlive the accelerator. Throws OverBudget when the
+    /// memory budget would be exceeded and InputError / std::runtime_error on other failures.
+    virtual void build(const BuildContext& ctx) = 0;
+
+    /// Closest hit of each ray; invalid rays (see is_valid) miss. With `counters`, the traversal
+    /// counters of the whole batch are added to it (the counted pass); without, nothing is counted.
+    virtual void closest_hit(std::span<const Ray> rays, std::span<Hit> hits,
+                             TraversalCounters* counters = nullptr) const = 0;
+
+    /// Whether each ray hits anything in [tmin, tmax]; stops at the first hit found.
+    virtual void any_hit(std::span<const Ray> rays, std::span<uint8_t> occluded,
+                         TraversalCounters* counters = nullptr) const = 0;
+
+    /// Bytes held by the built structure (not the scene).
+    virtual size_t memory_bytes() const = 0;
+
+    virtual StructureStats structure_stats() const = 0;
+};
+
+/// Implements the batch calls of Accelerator for a technique `T` (CRTP) that provides
+///   template <class S> void closest(const PreparedRay&, Hit&, S& stats) const;
+///   template <class S> bool any(const PreparedRay&, S& stats) const;
+/// Counters live in a local struct, flushed once per batch: no atomics, no globals.
+template <class T>
+class BatchTraversal : public Accelerator {
+public:
+    void closest_hit(std::span<const Ray> rays, std::span<Hit> hits,
+                     TraversalCounters* counters) const final {
+        if (counters) {
+            TraversalCounters local;
+            closest_batch(rays, hits, local);
+            *counters += local;
+        } else {
+            NoStats none;
+            closest_batch(rays, hits, none);
+        }
+    }
+
+    void any_hit(std::span<const Ray> rays, std::span<uint8_t> occluded,
+                 TraversalCounters* counters) const final {
+        if (counters) {
+            TraversalCounters local;
+            any_batch(rays, occluded, local);
+            *counters += local;
+        } else {
+            NoStats none;
+            any_batch(rays, occluded, none);
+        }
+    }
+
+private:
+    template <class S>
+    void closest_batch(std::span<const Ray> rays, std::span<Hit> hits, S& stats) const {
+        const T& self = static_cast<const T&>(*this);
+        for (size_t i = 0; i < rays.size(); ++i) {
+            Hit hit;
+            if (is_valid(rays[i])) {
+                hit.t = rays[i].tmax;
+                self.closest(PreparedRay(rays[i]), hit, stats);
+                if (!hit.hit()) hit.t = kInfinity;
+            }
+            hits[i] = hit;
+        }
+    }
+
+    template <class S>
+    void any_batch(std::span<const Ray> rays, std::span<uint8_t> occluded, S& stats) const {
+        const T& self = static_cast<const T&>(*this);
+        for (size_t i = 0; i < rays.size(); ++i)
+            occluded[i] = is_valid(rays[i]) && self.any(PreparedRay(rays[i]), stats);
+    }
+};
+
+}  // namespace rb

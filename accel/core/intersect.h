@@ -1,0 +1,115 @@
+// The shared ray-primitive and ray-box tests. Every accelerator of ours calls exactly these, so
+// that for the same primitive they compute bit-identical t, u and v; a different answer between
+// two of them is then always a traversal bug, never rounding.
+#pragma once
+
+#include <cmath>
+#include <numbers>
+
+#include "bounds.h"
+#include "ray.h"
+
+namespace rb {
+
+/// Watertight ray-triangle test (Woop, Benthin, Wald, "Watertight ray/triangle intersection",
+/// JCGT 2(1), 2013). Two-sided. Returns true and fills t, u, v when the ray crosses the triangle
+/// at t in [ray.tmin, tmax]. Edge functions that come out exactly zero are recomputed in double
+/// precision, so a ray through a shared edge or vertex hits at least one of its triangles.
+inline bool intersect_triangle(const PreparedRay& r, const Vec3f& p0, const Vec3f& p1,
+                               const Vec3f& p2, float tmax, float& t, float& u, float& v) {
+    const Vec3f a = p0 - r.org, b = p1 - r.org, c = p2 - r.org;
+    const float ax = a[r.kx] - r.sx * a[r.kz], ay = a[r.ky] - r.sy * a[r.kz];
+    const float bx = b[r.kx] - r.sx * b[r.kz], by = b[r.ky] - r.sy * b[r.kz];
+    const float cx = c[r.kx] - r.sx * c[r.kz], cy = c[r.ky] - r.sy * c[r.kz];
+
+    float eu = cx * by - cy * bx;
+    float ev = ax * cy - ay * cx;
+    float ew = bx * ay - by * ax;
+    if (eu == 0.0f || ev == 0.0f || ew == 0.0f) {
+        eu = float(double(cx) * double(by) - double(cy) * double(bx));
+        ev = float(double(ax) * double(cy) - double(ay) * double(cx));
+        ew = float(double(bx) * double(ay) - double(by) * double(ax));
+    }
+    if ((eu < 0.0f || ev < 0.0f || ew < 0.0f) && (eu > 0.0f || ev > 0.0f || ew > 0.0f))
+        return false;
+    const float det = eu + ev + ew;
+    if (det == 0.0f) return false;
+
+    // The paper's t, (sum of edge functions times sheared z) / det, loses its precision to
+    // cancellation when the vertices are far from the ray origin compared with the hit (a
+    // huge floor triangle seen from close by: relative errors of 1e-4). Only for rays that
+    // passed the edge tests, t is therefore taken from the triangle's plane in double.
+    const double e1x = double(p1.x) - p0.x, e1y = double(p1.y) - p0.y, e1z = double(p1.z) - p0.z;
+    const double e2x = double(p2.x) - p0.x, e2y = double(p2.y) - p0.y, e2z = double(p2.z) - p0.z;
+    const double nx = e1y * e2z - e1z * e2y, ny = e1z * e2x - e1x * e2z, nz = e1x * e2y - e1y * e2x;
+    const double denom = nx * r.dir.x + ny * r.dir.y + nz * r.dir.z;
+    double th;
+    if (denom != 0.0) {
+        th = (nx * (double(p0.x) - r.org.x) + ny * (double(p0.y) - r.org.y) + nz * (double(p0.z) - r.org.z)) / denom;
+    } else {  // the ray lies in the plane in double, but not in the sheared float test
+        th = double(eu * (r.sz * a[r.kz]) + ev * (r.sz * b[r.kz]) + ew * (r.sz * c[r.kz])) / double(det);
+    }
+    const float tf = float(th);
+    if (!(tf >= r.tmin && tf <= tmax)) return false;
+    const float rcp = 1.0f / det;
+    t = tf;
+    u = ev * rcp;
+    v = ew * rcp;
+    return true;
+}
+
+/// Ray-sphere test with the precision improvements of Haines, Guenther, Akenine-Moeller
+/// ("Precision improvements for ray/sphere intersection", Ray Tracing Gems, 2019): the
+/// discriminant is formed from the distance of the centre to the ray line, not from the
+/// difference of two large squares. Returns the nearest root in [ray.tmin, tmax]; a ray
+/// starting inside the sphere gets the exit point. u, v are spherical coordinates in [0, 1].
+inline bool intersect_sphere(const PreparedRay& r, const Vec3f& center, float radius, float tmax,
+                             float& t, float& u, float& v) {
+    const Vec3f f = r.org - center;
+    const float a = dot(r.dir, r.dir);
+    const float b = -dot(f, r.dir);
+    const Vec3f l = f + r.dir * (b / a);
+    const float r2 = radius * radius;
+    const float disc = r2 - dot(l, l);
+    if (disc < 0.0f) return false;
+    const float q = b + std::copysign(std::sqrt(a * disc), b);
+    const float c0 = dot(f, f) - r2;
+    if (q == 0.0f) return false;  // only when the sphere has zero radius and the ray grazes it
+    float t0 = c0 / q, t1 = q / a;
+    if (t0 > t1) std::swap(t0, t1);
+    float th = t0;
+    if (!(th >= r.tmin)) th = t1;
+    if (!(th >= r.tmin && th <= tmax)) return false;
+    t = th;
+    const Vec3f n = (r.org + r.dir * th - center) * (1.0f / radius);
+    u = 0.5f + std::atan2(n.y, n.x) * (0.5f / std::numbers::pi_v<float>);
+    v = std::acos(std::clamp(n.z, -1.0f, 1.0f)) * (1.0f / std::numbers::pi_v<float>);
+    return true;
+}
+
+/// Factor that makes the far slab distance conservative (Ize, "Robust BVH ray traversal",
+/// JCGT 2(2), 2013): 1 + 2 * gamma(3) with gamma(n) = n eps / (1 - n eps), eps = 2^-24. Without
+/// it a ray grazing a box edge can lose the leaf that holds its hit, even with a watertight
+/// triangle test.
+inline constexpr float kRobustFarScale = 1.0f + 2.0f * (3.0f * 0x1p-24f) / (1.0f - 3.0f * 0x1p-24f);
+
+/// Slab test (Kay & Kajiya 1986) of the segment [tmin, tmax] against a box. The comparisons are
+/// written so that a NaN from 0 * inf (origin on a slab plane, zero direction component) leaves
+/// the interval unchanged. On a hit, `entry` is where the ray enters (clamped to tmin).
+inline bool intersect_box(const Bounds3f& box, const PreparedRay& r, float tmin, float tmax,
+                          float& entry, float& exit) {
+    float tn = tmin, tf = tmax;
+    for (int i = 0; i < 3; ++i) {
+        float t0 = (box.lo[i] - r.org[i]) * r.inv_dir[i];
+        float t1 = (box.hi[i] - r.org[i]) * r.inv_dir[i];
+        if (t0 > t1) std::swap(t0, t1);
+        t1 *= kRobustFarScale;
+        tn = t0 > tn ? t0 : tn;
+        tf = t1 < tf ? t1 : tf;
+    }
+    entry = tn;
+    exit = tf;
+    return tn <= tf;
+}
+
+}  // namespace rb

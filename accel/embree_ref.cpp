@@ -1,0 +1,183 @@
+#include "embree_ref.h"
+
+#include <embree3/rtcore.h>
+
+#include <string>
+
+namespace rb {
+
+struct EmbreeAccel::Handles {
+    RTCDevice device = nullptr;
+    RTCScene scene = nullptr;
+    std::string error;
+
+    ~Handles() {
+        if (scene) rtcReleaseScene(scene);
+        if (device) rtcReleaseDevice(device);
+    }
+};
+
+namespace {
+
+void on_error(void* user, RTCError code, const char* message) {
+    auto* h = static_cast<std::string*>(user);
+    if (h->empty()) *h = "Embree error " + std::to_string(int(code)) + ": " + (message ? message : "");
+}
+
+RTCRay to_embree(const Ray& r) {
+    RTCRay e{};
+    e.org_x = r.org.x, e.org_y = r.org.y, e.org_z = r.org.z;
+    e.dir_x = r.dir.x, e.dir_y = r.dir.y, e.dir_z = r.dir.z;
+    e.tnear = r.tmin;
+    e.tfar = r.tmax;
+    e.time = r.time;
+    e.mask = 0xffffffffu;
+    return e;
+}
+
+}  // namespace
+
+ParamSchema EmbreeAccel::schema() {
+    return {
+        {"quality", ParamType::Choice, "medium", "BVH build quality (RTC_BUILD_QUALITY_*)",
+         {"low", "medium", "high"}},
+        {"robust", ParamType::Bool, "off", "RTC_SCENE_FLAG_ROBUST: slower, watertight traversal", {}},
+    };
+}
+
+EmbreeAccel::EmbreeAccel(const Params& params)
+    : handles_(std::make_unique<Handles>()), quality_(params.get("quality")),
+      robust_(params.get_bool("robust")) {}
+
+EmbreeAccel::~EmbreeAccel() = default;
+
+bool EmbreeAccel::monitor(void* user, ssize_t bytes, bool /*post*/) {
+    auto* self = static_cast<EmbreeAccel*>(user);
+    if (bytes > 0 && self->budget_) {
+        try {
+            self->budget_->charge(size_t(bytes), "Embree");
+        } catch (const OverBudget&) {
+            return false;  // Embree cancels the allocation with RTC_ERROR_OUT_OF_MEMORY
+        }
+    } else if (bytes < 0 && self->budget_) {
+        self->budget_->release(size_t(-bytes));
+    }
+    self->bytes_ += bytes;
+    return true;
+}
+
+void EmbreeAccel::build(const BuildContext& ctx) {
+    const Scene& s = ctx.scene;
+    budget_ = &ctx.budget;
+    const std::string config = "threads=" + std::to_string(std::max(1, ctx.threads));
+    handles_->device = rtcNewDevice(config.c_str());
+    if (!handles_->device) throw std::runtime_error("rtcNewDevice failed");
+    rtcSetDeviceErrorFunction(handles_->device, on_error, &handles_->error);
+    rtcSetDeviceMemoryMonitorFunction(handles_->device, monitor, this);
+
+    RTCScene scene = handles_->scene = rtcNewScene(handles_->device);
+    rtcSetSceneFlags(scene, robust_ ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
+    rtcSetSceneBuildQuality(scene, quality_ == "low"    ? RTC_BUILD_QUALITY_LOW
+                                   : quality_ == "high" ? RTC_BUILD_QUALITY_HIGH
+                                                        : RTC_BUILD_QUALITY_MEDIUM);
+    num_triangles_ = s.num_triangles();
+
+    // Geometry 0: triangles; geometry 1: spheres. Primitive ids map back to the scene's order.
+    if (!s.triangles.empty()) {
+        RTCGeometry g = rtcNewGeometry(handles_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        const bool moving = !s.positions_t1.empty();
+        rtcSetGeometryTimeStepCount(g, moving ? 2 : 1);
+        for (unsigned step = 0; step < (moving ? 2u : 1u); ++step) {
+            const auto& pos = step == 0 ? s.positions : s.positions_t1;
+            // Embree reads vertex buffers with 16-byte loads: keep one float of padding.
+            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+                g, RTC_BUFFER_TYPE_VERTEX, step, RTC_FORMAT_FLOAT3, 4 * sizeof(float), pos.size() + 1));
+            for (size_t i = 0; i < pos.size(); ++i) {
+                v[4 * i] = pos[i].x, v[4 * i + 1] = pos[i].y, v[4 * i + 2] = pos[i].z, v[4 * i + 3] = 0;
+            }
+        }
+        auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+            g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), s.triangles.size()));
+        for (size_t i = 0; i < s.triangles.size(); ++i)
+            for (int k = 0; k < 3; ++k) idx[3 * i + k] = s.triangles[i][k];
+        rtcCommitGeometry(g);
+        rtcAttachGeometryByID(scene, g, 0);
+        rtcReleaseGeometry(g);
+    }
+    if (!s.spheres.empty()) {
+        RTCGeometry g = rtcNewGeometry(handles_->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+        const bool moving = !s.sphere_centers_t1.empty();
+        rtcSetGeometryTimeStepCount(g, moving ? 2 : 1);
+        for (unsigned step = 0; step < (moving ? 2u : 1u); ++step) {
+            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+                g, RTC_BUFFER_TYPE_VERTEX, step, RTC_FORMAT_FLOAT4, 4 * sizeof(float), s.spheres.size()));
+            for (size_t i = 0; i < s.spheres.size(); ++i) {
+                const Vec3f c = step == 0 ? s.spheres[i].center : s.sphere_centers_t1[i];
+                v[4 * i] = c.x, v[4 * i + 1] = c.y, v[4 * i + 2] = c.z, v[4 * i + 3] = s.spheres[i].radius;
+            }
+        }
+        rtcCommitGeometry(g);
+        rtcAttachGeometryByID(scene, g, 1);
+        rtcReleaseGeometry(g);
+    }
+    rtcCommitScene(scene);
+    const RTCError err = rtcGetDeviceError(handles_->device);
+    if (err == RTC_ERROR_OUT_OF_MEMORY)
+        throw OverBudget("Embree build exceeded the memory budget of " +
+                         std::to_string(ctx.budget.limit()) + " bytes");
+    if (err != RTC_ERROR_NONE || !handles_->error.empty())
+        throw std::runtime_error(handles_->error.empty() ? "Embree build failed" : handles_->error);
+}
+
+void EmbreeAccel::closest_hit(std::span<const Ray> rays, std::span<Hit> hits,
+                              TraversalCounters*) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    for (size_t i = 0; i < rays.size(); ++i) {
+        Hit out;
+        if (is_valid(rays[i])) {
+            RTCRayHit rh{};
+            rh.ray = to_embree(rays[i]);
+            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+            rtcIntersect1(handles_->scene, &context, &rh);
+            if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
+                out.t = rh.ray.tfar;
+                out.u = rh.hit.u;
+                out.v = rh.hit.v;
+                out.prim = rh.hit.geomID == 0 ? rh.hit.primID : num_triangles_ + rh.hit.primID;
+            }
+        }
+        hits[i] = out;
+    }
+}
+
+void EmbreeAccel::any_hit(std::span<const Ray> rays, std::span<uint8_t> occluded,
+                          TraversalCounters*) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    for (size_t i = 0; i < rays.size(); ++i) {
+        occluded[i] = 0;
+        if (!is_valid(rays[i])) continue;
+        RTCRay r = to_embree(rays[i]);
+        rtcOccluded1(handles_->scene, &context, &r);
+        occluded[i] = r.tfar == -kInfinity;  // Embree marks an occluded ray with tfar = -inf
+    }
+}
+
+std::string EmbreeAccel::version_info() {
+    RTCDevice device = rtcNewDevice("threads=1");
+    if (!device) return "unavailable";
+    const auto prop = [&](RTCDeviceProperty p) { return rtcGetDeviceProperty(device, p); };
+    const int width = prop(RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED)  ? 16
+                      : prop(RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED) ? 8
+                      : prop(RTC_DEVICE_PROPERTY_NATIVE_RAY4_SUPPORTED) ? 4
+                                                                        : 1;
+    std::string out = std::to_string(prop(RTC_DEVICE_PROPERTY_VERSION_MAJOR)) + "." +
+                      std::to_string(prop(RTC_DEVICE_PROPERTY_VERSION_MINOR)) + "." +
+                      std::to_string(prop(RTC_DEVICE_PROPERTY_VERSION_PATCH)) +
+                      " (widest native ray packet: " + std::to_string(width) + ")";
+    rtcReleaseDevice(device);
+    return out;
+}
+
+}  // namespace rb

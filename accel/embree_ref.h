@@ -1,0 +1,48 @@
+// Embree 3 as a reference accelerator (Wald, Woop, Benthin, Johnson, Ernst, "Embree: a kernel
+// framework for efficient CPU ray tracing", ACM TOG 33(4), 2014): one scene with a triangle
+// geometry and a sphere-point geometry, traced with rtcIntersect1 / rtcOccluded1. Moving
+// primitives become two time steps, which Embree interpolates linearly at the ray's time.
+//
+// Embree computes its own intersections, so its hits are compared with brute force under a
+// tolerance on t (see harness/verify.h), never bit for bit.
+#pragma once
+
+#include <atomic>
+#include <memory>
+
+#include "core/accelerator.h"
+#include "core/params.h"
+
+namespace rb {
+
+class EmbreeAccel final : public Accelerator {
+public:
+    static ParamSchema schema();
+    explicit EmbreeAccel(const Params& params);
+    ~EmbreeAccel() override;
+
+    uint32_t capabilities() const override { return kClosestHit | kAnyHit | kSpheres | kMotion; }
+    void build(const BuildContext& ctx) override;
+    void closest_hit(std::span<const Ray> rays, std::span<Hit> hits,
+                     TraversalCounters* counters) const override;
+    void any_hit(std::span<const Ray> rays, std::span<uint8_t> occluded,
+                 TraversalCounters* counters) const override;
+    size_t memory_bytes() const override { return size_t(std::max<long long>(0, bytes_.load())); }
+    StructureStats structure_stats() const override { return {}; }
+
+    /// "3.13.5, widest native ray packet 16" and similar, for the manifest.
+    static std::string version_info();
+
+private:
+    struct Handles;
+    std::unique_ptr<Handles> handles_;
+    std::string quality_;
+    bool robust_ = false;
+    uint32_t num_triangles_ = 0;
+    MemoryBudget* budget_ = nullptr;
+    std::atomic<long long> bytes_{0};
+
+    static bool monitor(void* self, ssize_t bytes, bool post);
+};
+
+}  // namespace rb

@@ -1,0 +1,47 @@
+#include "registry.h"
+
+#include "brute.h"
+#include "bvh.h"
+#include "cgal_aabb.h"
+#include "embree_ref.h"
+
+namespace rb {
+
+namespace {
+
+template <class T>
+std::function<std::unique_ptr<Accelerator>(const Params&)> factory() {
+    return [](const Params& p) { return std::make_unique<T>(p); };
+}
+
+}  // namespace
+
+const std::vector<AcceleratorInfo>& accelerator_registry() {
+    static const std::vector<AcceleratorInfo> table = {
+        {"brute", "every ray against every primitive; the oracle", "-", {},
+         [](const Params&) { return std::make_unique<BruteForce>(); }},
+        {"bvh", "binary BVH, SAH builders, ordered stack traversal",
+         "Wald 2007 (binned SAH); MacDonald & Booth 1990 (SAH); Ize 2013 (robust traversal)",
+         Bvh::schema(), factory<Bvh>()},
+        {"embree", "Embree 3 reference, rtcIntersect1 / rtcOccluded1",
+         "Wald et al., Embree, ACM TOG 2014", EmbreeAccel::schema(), factory<EmbreeAccel>()},
+        {"cgal-aabb", "CGAL AABB_tree reference (triangles, static scenes)",
+         "Alliez, Tayeb, Wormser, CGAL 3D Fast Intersection and Distance Computation",
+         CgalAabbTree::schema(), factory<CgalAabbTree>()},
+    };
+    return table;
+}
+
+CreatedAccelerator create_accelerator(const std::string& text) {
+    const Spec spec = parse_spec(text);
+    for (const AcceleratorInfo& info : accelerator_registry()) {
+        if (info.name != spec.name) continue;
+        Params params(info.schema, spec.args, "accelerator '" + info.name + "'");
+        return {info.create(params), info.name, params.canonical()};
+    }
+    std::string known;
+    for (const AcceleratorInfo& info : accelerator_registry()) known += " " + info.name;
+    throw InputError("unknown accelerator '" + spec.name + "'; known:" + known);
+}
+
+}  // namespace rb

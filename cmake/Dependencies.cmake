@@ -1,0 +1,29 @@
+# Every dependency comes from Debian 12; a missing one stops configuration with the package to
+# install. See README.md for the full apt-get line.
+
+macro(rb_require name package)
+  find_package(${name} ${ARGN} QUIET)
+  if(NOT ${name}_FOUND)
+    message(FATAL_ERROR "raybench needs ${name}: install it with `apt-get install ${package}` "
+                        "(or run scripts/setup.sh, which installs everything)")
+  endif()
+endmacro()
+
+rb_require(embree libembree-dev 3)
+rb_require(TBB libtbb-dev)
+rb_require(nlohmann_json nlohmann-json3-dev)
+rb_require(CLI11 libcli11-dev)
+# CGAL ships its own FindOpenMesh.cmake, which fails; OpenMesh must be found in CONFIG mode.
+rb_require(OpenMesh libopenmesh-dev CONFIG)
+rb_require(CGAL libcgal-dev)
+if(RB_BUILD_TESTS)
+  rb_require(GTest libgtest-dev)
+endif()
+if(RB_BUILD_BENCH)
+  rb_require(benchmark libbenchmark-dev)
+endif()
+
+find_path(RB_STB_INCLUDE_DIR stb/stb_image_write.h)
+if(NOT RB_STB_INCLUDE_DIR)
+  message(FATAL_ERROR "raybench needs stb_image_write: install it with `apt-get install libstb-dev`")
+endif()

@@ -1,0 +1,210 @@
+// raybench: the command-line front end.
+//
+// Exit codes: 0 success; 1 a run or verification found mismatches or a job failed; 2 bad
+// input (unknown names or parameters, malformed files, bad options).
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <thread>
+
+#include "build_info.h"
+#include "registry.h"
+#include "render.h"
+#include "runner.h"
+#include "scene_registry.h"
+#include "verify.h"
+#include "workloads.h"
+
+namespace rb {
+namespace {
+
+std::string default_cache_dir() {
+    if (const char* dir = std::getenv("RAYBENCH_CACHE")) return dir;
+    if (const char* xdg = std::getenv("XDG_CACHE_HOME")) return std::string(xdg) + "/raybench";
+    if (const char* home = std::getenv("HOME")) return std::string(home) + "/.cache/raybench";
+    return "";
+}
+
+std::string caps_text(uint32_t caps) {
+    std::string out;
+    auto add = [&](uint32_t bit, const char* name) {
+        if (caps & bit) out += (out.empty() ? "" : ",") + std::string(name);
+    };
+    add(kClosestHit, "closest");
+    add(kAnyHit, "any");
+    add(kSpheres, "spheres");
+    add(kMotion, "motion");
+    add(kCounters, "counters");
+    return out;
+}
+
+void list(bool json) {
+    if (json) {
+        nlohmann::json out;
+        auto params = [](const ParamSchema& schema) {
+            nlohmann::json p = nlohmann::json::array();
+            for (const ParamSpec& s : schema)
+                p.push_back({{"key", s.key}, {"default", s.default_value}, {"help", s.help}, {"choices", s.choices}});
+            return p;
+        };
+        for (const AcceleratorInfo& a : accelerator_registry())
+            out["accelerators"].push_back({{"name", a.name}, {"summary", a.summary}, {"reference", a.reference},
+                                           {"capabilities", caps_text(a.create(Params(a.schema, "", a.name))->capabilities())},
+                                           {"params", params(a.schema)}});
+        for (const SceneGenerator& s : scene_generators())
+            out["scenes"].push_back({{"name", s.name}, {"summary", s.summary}, {"params", params(s.schema)}});
+        for (const WorkloadInfo& w : workload_registry())
+            out["workloads"].push_back({{"name", w.name}, {"summary", w.summary}, {"query", query_name(w.query)},
+                                        {"params", params(w.schema)}});
+        std::cout << out.dump(2) << "\n";
+        return;
+    }
+    std::printf("Accelerators (--accel NAME:key=value,...):\n");
+    for (const AcceleratorInfo& a : accelerator_registry()) {
+        const uint32_t caps = a.create(Params(a.schema, "", a.name))->capabilities();
+        std::printf("  %-12s %s [%s]\n  %-12s %s\n", a.name.c_str(), a.summary.c_str(), caps_text(caps).c_str(), "",
+                    a.reference.c_str());
+        std::printf("%s", describe(a.schema, "      ").c_str());
+    }
+    std::printf("\nScenes (--scene NAME:key=value,... or a mesh file: .obj .ply .off .stl):\n");
+    for (const SceneGenerator& s : scene_generators()) {
+        std::printf("  %-15s %s\n", s.name.c_str(), s.summary.c_str());
+        std::printf("%s", describe(s.schema, "      ").c_str());
+    }
+    std::printf("\nWorkloads (--workload NAME:key=value,...):\n");
+    for (const WorkloadInfo& w : workload_registry()) {
+        std::printf("  %-9s %s (%s hit)\n", w.name.c_str(), w.summary.c_str(), query_name(w.query));
+        std::printf("%s", describe(w.schema, "      ").c_str());
+    }
+}
+
+int verify(const std::string& scene_spec, const std::string& accel_spec, size_t per_group, uint64_t seed,
+           int threads, double external_rate) {
+    const LoadedScene loaded = load_scene(scene_spec);
+    CreatedAccelerator accel = create_accelerator(accel_spec);
+    const uint32_t caps = accel.accel->capabilities();
+    const Scene& scene = loaded.scene;
+    if ((!scene.spheres.empty() && !(caps & kSpheres)) || (scene.has_motion() && !(caps & kMotion)))
+        throw InputError("accelerator '" + accel.name + "' does not support this scene (spheres or motion)");
+    MemoryBudget budget;
+    accel.accel->build({scene, budget, threads});
+    const bool exact = caps & kSharedTests;
+    const auto reports = verify_against_brute(*accel.accel, scene, adversarial_rays(scene, per_group, seed), exact, threads);
+
+    std::printf("%s on %s (%u primitives), %s comparison with brute force\n", accel_spec.c_str(), loaded.name.c_str(),
+                scene.num_primitives(), exact ? "bit-exact" : "tolerance");
+    std::printf("%-16s %8s %10s %10s %12s %10s\n", "rays", "count", "closest", "any", "any!=closest", "within-tol");
+    size_t total = 0, bad = 0;
+    for (const GroupReport& r : reports) {
+        std::printf("%-16s %8zu %10zu %10zu %12zu %10zu\n", r.name.c_str(), r.rays, r.closest_mismatches,
+                    r.any_mismatches, r.inconsistent, r.within_tolerance);
+        total += r.rays;
+        bad += r.closest_mismatches + r.any_mismatches + (exact ? r.inconsistent : 0);
+    }
+    const double rate = total ? double(bad) / double(total) : 0.0;
+    const bool pass = exact ? bad == 0 : rate <= external_rate;
+    std::printf("%s: %zu mismatches on %zu rays (rate %.2e%s)\n", pass ? "PASS" : "FAIL", bad, total, rate,
+                exact ? "" : (", allowed " + std::to_string(external_rate)).c_str());
+    return pass ? 0 : 1;
+}
+
+}  // namespace
+}  // namespace rb
+
+int main(int argc, char** argv) {
+    using namespace rb;
+    CLI::App app{"raybench: benchmark and verify ray-tracing acceleration structures"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", "raybench " RB_VERSION);
+
+    RunOptions run;
+    std::string check = "4096", budget = "8G";
+    bool no_cache = false;
+    run.cache_dir = default_cache_dir();
+    auto* run_cmd = app.add_subcommand("run", "build, trace, verify and time every scene x accel x workload");
+    run_cmd->add_option("--scene", run.scenes, "scene spec, repeatable (default: teapot-stadium)");
+    run_cmd->add_option("--accel", run.accels, "accelerator spec, repeatable (default: brute bvh embree cgal-aabb)");
+    run_cmd->add_option("--workload", run.workloads, "workload spec, repeatable (default: primary shadow diffuse)");
+    run_cmd->add_option("--threads", run.threads, "tracing threads (0: all cores)")->check(CLI::NonNegativeNumber);
+    run_cmd->add_option("--reps", run.reps, "timed repetitions per job")->check(CLI::PositiveNumber)->capture_default_str();
+    run_cmd->add_option("--seed", run.seed, "seed of the ray workloads and samples")->capture_default_str();
+    run_cmd->add_option("--out", run.out_dir, "output directory for results.csv and manifest.json")->capture_default_str();
+    run_cmd->add_option("--check", check, "rays checked against brute force per job, or 'all'")->capture_default_str();
+    run_cmd->add_option("--memory-budget", budget, "memory budget per accelerator build (e.g. 512M, 8G)")->capture_default_str();
+    run_cmd->add_option("--max-pass-seconds", run.max_pass_seconds,
+                        "a pass estimated to take longer traces a sample of the rays")->capture_default_str();
+    run_cmd->add_option("--cache", run.cache_dir, "ray cache directory")->capture_default_str();
+    run_cmd->add_flag("--no-cache", no_cache, "do not read or write the ray cache");
+    run_cmd->add_option("--hits-out", run.hits_out, "write each job's per-ray answers (CSV) here");
+
+    RenderOptions render_opt;
+    auto* render_cmd = app.add_subcommand("render", "render the primary rays shaded by normal, and a work heatmap");
+    render_cmd->add_option("--scene", render_opt.scene, "scene spec")->capture_default_str();
+    render_cmd->add_option("--accel", render_opt.accel, "accelerator spec")->capture_default_str();
+    render_cmd->add_option("--out", render_opt.out, "output PNG")->capture_default_str();
+    render_cmd->add_option("--width", render_opt.width, "image width")->check(CLI::Range(1, 16384))->capture_default_str();
+    render_cmd->add_option("--height", render_opt.height, "image height")->check(CLI::Range(1, 16384))->capture_default_str();
+    render_cmd->add_option("--heatmap", render_opt.heatmap, "also write a heatmap of 'nodes' or 'prims' per pixel");
+    render_cmd->add_option("--heatmap-out", render_opt.heatmap_out, "heatmap PNG (default: OUT-heatmap.png)");
+    render_cmd->add_option("--threads", render_opt.threads, "threads (0: all cores)");
+
+    std::string verify_scene = "teapot-stadium", verify_accel = "bvh";
+    size_t per_group = 2000;
+    uint64_t verify_seed = 1;
+    int verify_threads = 0;
+    double external_rate = 1e-3;
+    auto* verify_cmd = app.add_subcommand("verify", "check an accelerator against brute force on adversarial rays");
+    verify_cmd->add_option("--scene", verify_scene, "scene spec")->capture_default_str();
+    verify_cmd->add_option("--accel", verify_accel, "accelerator spec")->capture_default_str();
+    verify_cmd->add_option("--rays", per_group, "rays per adversarial group")->capture_default_str();
+    verify_cmd->add_option("--seed", verify_seed, "seed")->capture_default_str();
+    verify_cmd->add_option("--threads", verify_threads, "threads (0: all cores)");
+    verify_cmd->add_option("--external-rate", external_rate,
+                           "external engines (Embree, CGAL) may disagree on this fraction of rays")->capture_default_str();
+
+    bool list_json = false;
+    auto* list_cmd = app.add_subcommand("list", "list accelerators, scenes and workloads with their parameters");
+    list_cmd->add_flag("--json", list_json, "as JSON");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        const int code = app.exit(e);
+        return code == 0 ? 0 : 2;
+    }
+
+    try {
+        if (*run_cmd) {
+            if (run.scenes.empty()) run.scenes = {"teapot-stadium"};
+            if (run.accels.empty()) run.accels = {"brute", "bvh", "embree", "cgal-aabb"};
+            if (run.workloads.empty()) run.workloads = {"primary", "shadow", "diffuse"};
+            if (check == "all") run.check_rays = SIZE_MAX;
+            else if (check.find_first_not_of("0123456789") == std::string::npos && !check.empty())
+                run.check_rays = size_t(std::stoull(check));
+            else throw InputError("--check: '" + check + "' is neither a ray count nor 'all'");
+            run.memory_budget = parse_bytes(budget, "--memory-budget");
+            if (no_cache) run.cache_dir.clear();
+            for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
+            return run_benchmark(run);
+        }
+        if (*render_cmd) return render(render_opt);
+        if (*verify_cmd)
+            return verify(verify_scene, verify_accel, per_group, verify_seed,
+                          verify_threads > 0 ? verify_threads : int(std::max(1u, std::thread::hardware_concurrency())),
+                          external_rate);
+        if (*list_cmd) {
+            list(list_json);
+            return 0;
+        }
+    } catch (const InputError& e) {
+        std::fprintf(stderr, "raybench: error: %s\n", e.what());
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "raybench: internal error: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}

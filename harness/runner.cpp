@@ -1,0 +1,445 @@
+#include "runner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "core/random.h"
+#include "environment.h"
+#include "ray_file.h"
+#include "registry.h"
+#include "results.h"
+#include "scene_registry.h"
+#include "workloads.h"
+
+namespace rb {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string slug(const std::string& s) {
+    std::string out;
+    for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) ? c : '-';
+    return out;
+}
+
+/// Ray indices in a deterministic pseudo-random order, so that a prefix of it is an unbiased
+/// sample of the whole set (used for the brute-force check and for subsets of slow passes).
+std::vector<uint32_t> sample_order(size_t n, uint64_t seed) {
+    std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
+    for (size_t i = 0; i < n; ++i) keyed[i] = {mix64(seed ^ mix64(i)), uint32_t(i)};
+    std::sort(keyed.begin(), keyed.end());
+    std::vector<uint32_t> order(n);
+    for (size_t i = 0; i < n; ++i) order[i] = keyed[i].second;
+    return order;
+}
+
+std::vector<uint32_t> sorted_prefix(const std::vector<uint32_t>& order, size_t k) {
+    std::vector<uint32_t> out(order.begin(), order.begin() + std::min(k, order.size()));
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+std::vector<Ray> select(const std::vector<Ray>& rays, const std::vector<uint32_t>& indices) {
+    std::vector<Ray> out;
+    out.reserve(indices.size());
+    for (uint32_t i : indices) out.push_back(rays[i]);
+    return out;
+}
+
+/// What every accelerator on one (scene, workload) is checked against.
+struct Reference {
+    RaySet set;
+    std::vector<uint32_t> order;          ///< sample order of the rays
+    std::vector<uint32_t> check_indices;  ///< sorted
+    Answers brute;                        ///< on check_indices
+    Answers embree;                       ///< on all rays; empty if Embree failed
+};
+
+struct SceneEntry {
+    std::string spec;
+    LoadedScene loaded;
+};
+
+class Runner {
+public:
+    explicit Runner(const RunOptions& o)
+        : opt_(o), threads_(o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()))) {}
+
+    int run();
+
+private:
+    void log(const std::string& s) const { std::fprintf(stderr, "%s\n", s.c_str()); }
+    Reference& reference(const SceneEntry& scene, size_t workload);
+    std::vector<ResultRow> job(const SceneEntry& scene, const CreatedAccelerator& accel,
+                               double build_ms, size_t workload, ResultRow base);
+    ResultRow base_row(const SceneEntry& scene, const CreatedAccelerator& accel, size_t workload);
+    void write_manifest(const std::string& status, double seconds) const;
+    void summary() const;
+    bool run_jobs(ResultsWriter& writer);
+
+    RunOptions opt_;
+    int threads_;
+    std::vector<SceneEntry> scenes_;
+    std::map<size_t, Reference> refs_;  ///< by workload, for the current scene
+    std::vector<std::vector<ResultRow>> jobs_;
+    size_t jobs_total_ = 0, jobs_done_ = 0;
+    std::string started_;
+};
+
+ResultRow Runner::base_row(const SceneEntry& scene, const CreatedAccelerator& accel, size_t w) {
+    ResultRow r;
+    const Scene& s = scene.loaded.scene;
+    r.scene = scene.loaded.name;
+    r.scene_params = scene.loaded.params;
+    r.scene_hash = hex64(s.content_hash());
+    r.primitives = s.num_primitives();
+    r.accel = accel.name;
+    r.params = accel.params;
+    const Spec wspec = parse_spec(opt_.workloads[w]);
+    r.workload = wspec.name;
+    r.threads = threads_;
+    r.seed = opt_.seed;
+    return r;
+}
+
+Reference& Runner::reference(const SceneEntry& scene, size_t w) {
+    auto it = refs_.find(w);
+    if (it != refs_.end()) return it->second;
+    Reference& ref = refs_[w];
+    const Scene& s = scene.loaded.scene;
+    const auto start = Clock::now();
+    ref.set = make_workload(opt_.workloads[w], s, opt_.seed, opt_.cache_dir);
+    ref.order = sample_order(ref.set.rays.size(), opt_.seed);
+    ref.check_indices = sorted_prefix(ref.order, opt_.check_rays);
+    log("  " + ref.set.name + ": " + std::to_string(ref.set.rays.size()) + " rays (" +
+        std::to_string(int(ms_since(start))) + " ms); brute-force reference on " +
+        std::to_string(ref.check_indices.size()) + " of them...");
+
+    CreatedAccelerator brute = create_accelerator("brute");
+    MemoryBudget budget;
+    brute.accel->build({s, budget, threads_});
+    ref.brute = trace(*brute.accel, select(ref.set.rays, ref.check_indices), ref.set.query, threads_);
+
+    try {
+        CreatedAccelerator embree = create_accelerator("embree");
+        MemoryBudget eb(opt_.memory_budget);
+        embree.accel->build({s, eb, threads_});
+        ref.embree = trace(*embree.accel, ref.set.rays, ref.set.query, threads_);
+    } catch (const std::exception& e) {
+        log("  Embree reference unavailable: " + std::string(e.what()));
+    }
+    return ref;
+}
+
+std::vector<ResultRow> Runner::job(const SceneEntry& scene, const CreatedAccelerator& accel,
+                                   double build_ms, size_t w, ResultRow base) {
+    const Reference& ref = reference(scene, w);
+    const Accelerator& a = *accel.accel;
+    const uint32_t caps = a.capabilities();
+    base.workload_params = ref.set.params;
+    base.query = query_name(ref.set.query);
+    base.build_ms = build_ms;
+    base.memory_bytes = a.memory_bytes();
+    for (const auto& [key, value] : a.structure_stats()) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%s=%.6g", key.c_str(), value);
+        base.structure += (base.structure.empty() ? "" : ";") + std::string(buf);
+        if (key == "nodes") base.nodes = value;
+        if (key == "leaves") base.leaves = value;
+        if (key == "max_depth") base.max_depth = value;
+        if (key == "sah_cost") base.sah_cost = value;
+    }
+    const bool wants_any = ref.set.query == Query::Any;
+    if (!(caps & (wants_any ? kAnyHit : kClosestHit))) {
+        base.status = "unsupported";
+        base.message = std::string(wants_any ? "any-hit" : "closest-hit") + " queries not supported";
+        return {base};
+    }
+
+    // Slow passes trace a prefix of the sample order, which contains the check sample when
+    // it is at least as long; the probe that decides this doubles as the warm-up for them.
+    const size_t n = ref.set.rays.size();
+    std::vector<uint32_t> chosen;
+    bool warmed = false;
+    if (n > 0) {
+        const std::vector<uint32_t> probe = sorted_prefix(ref.order, std::min<size_t>(n, 256));
+        double probe_ms = 0;
+        trace_timed(a, select(ref.set.rays, probe), ref.set.query, threads_, probe_ms);
+        const double full_s = probe_ms / 1000.0 * double(n) / double(probe.size());
+        if (full_s > opt_.max_pass_seconds) {
+            const size_t k = size_t(double(n) * opt_.max_pass_seconds / full_s);
+            chosen = sorted_prefix(ref.order, std::max<size_t>(k, probe.size()));
+            base.message = "traced a sample of " + std::to_string(chosen.size()) + " rays: a full pass would take " +
+                           std::to_string(int(full_s)) + " s";
+        }
+        warmed = full_s > 1.0;
+    }
+    const bool subset = !chosen.empty();
+    const std::vector<Ray> rays = subset ? select(ref.set.rays, chosen) : std::vector<Ray>();
+    const std::span<const Ray> traced = subset ? std::span<const Ray>(rays) : std::span<const Ray>(ref.set.rays);
+    auto original_index = [&](size_t i) { return subset ? chosen[i] : uint32_t(i); };
+    base.rays = traced.size();
+
+    if (!warmed) trace(a, traced, ref.set.query, threads_);
+    std::vector<double> times;
+    Answers answers;
+    for (int rep = 0; rep < opt_.reps; ++rep) {
+        double ms = 0;
+        answers = trace_timed(a, traced, ref.set.query, threads_, ms);
+        times.push_back(ms);
+    }
+    if (caps & kCounters) {
+        TraversalCounters c;
+        const Answers counted = trace(a, traced, ref.set.query, threads_, &c);
+        base.node_visits = c.node_visits;
+        base.leaf_visits = c.leaf_visits;
+        base.prim_tests = c.prim_tests;
+        base.cells_visited = c.cells_visited;
+        base.mailbox_skips = c.mailbox_skips;
+        if (counted.checksum() != answers.checksum()) {
+            base.status = "error";
+            base.message = "the counted pass returned different hits from the timed passes";
+        }
+    }
+    base.hits = answers.hit_count();
+    base.checksum = hex64(answers.checksum());
+
+    // Check against brute force on the sampled rays this job traced.
+    std::vector<uint32_t> positions;  // positions in `traced` of the checked rays
+    std::vector<uint32_t> ref_positions;
+    for (size_t k = 0, i = 0; k < ref.check_indices.size(); ++k) {
+        while (i < traced.size() && original_index(i) < ref.check_indices[k]) ++i;
+        if (i < traced.size() && original_index(i) == ref.check_indices[k]) {
+            positions.push_back(uint32_t(i));
+            ref_positions.push_back(uint32_t(k));
+        }
+    }
+    const bool exact = caps & kSharedTests;
+    base.check_rays = positions.size();
+    base.mismatches = count_mismatches(gather(ref.brute, ref_positions), gather(answers, positions), exact);
+    if (ref.embree.size() == n && accel.name != "embree") {
+        std::vector<uint32_t> all(traced.size());
+        for (size_t i = 0; i < traced.size(); ++i) all[i] = original_index(i);
+        base.embree_disagreements = count_mismatches(gather(ref.embree, all), answers, false);
+    }
+    if (*base.mismatches > 0 && base.status == "ok") {
+        base.status = "mismatch";
+        base.message = std::to_string(*base.mismatches) + " of " + std::to_string(base.check_rays) +
+                       (exact ? " rays differ from brute force" : " rays differ from brute force beyond the t tolerance");
+    }
+    if (!opt_.hits_out.empty()) {
+        std::filesystem::create_directories(opt_.hits_out);
+        write_answers_csv(opt_.hits_out + "/" + slug(base.scene) + "__" + slug(accel.name + ":" + accel.params) +
+                              "__" + slug(ref.set.name) + ".csv",
+                          answers);
+    }
+
+    std::vector<ResultRow> rows;
+    for (int rep = 0; rep < opt_.reps; ++rep) {
+        ResultRow r = base;
+        r.rep = rep;
+        r.trace_ms = times[size_t(rep)];
+        r.mrays_per_s = r.trace_ms > 0 ? double(r.rays) / (r.trace_ms * 1000.0) : 0.0;
+        rows.push_back(r);
+    }
+    return rows;
+}
+
+void Runner::write_manifest(const std::string& status, double seconds) const {
+    nlohmann::json m = environment();
+    m["schema_version"] = 1;
+    m["status"] = status;
+    m["started"] = started_;
+    m["finished"] = status == "running" ? "" : utc_now();
+    m["duration_s"] = seconds;
+    m["command"] = opt_.command_line;
+    m["seed"] = opt_.seed;
+    m["threads"] = threads_;
+    m["reps"] = opt_.reps;
+    m["check_rays"] = opt_.check_rays;
+    m["memory_budget_bytes"] = opt_.memory_budget;
+    m["max_pass_seconds"] = opt_.max_pass_seconds;
+    m["t_tolerance_external"] = kExternalTolerance;
+    m["accelerators"] = opt_.accels;
+    m["workloads"] = opt_.workloads;
+    nlohmann::json scenes = nlohmann::json::array();
+    for (const SceneEntry& e : scenes_) {
+        const Scene& s = e.loaded.scene;
+        scenes.push_back({{"spec", e.spec},
+                          {"name", e.loaded.name},
+                          {"params", e.loaded.params},
+                          {"hash", hex64(s.content_hash())},
+                          {"triangles", s.num_triangles()},
+                          {"spheres", s.spheres.size()},
+                          {"moving", s.has_motion()}});
+    }
+    m["scenes"] = scenes;
+    const std::string path = opt_.out_dir + "/manifest.json";
+    {
+        std::ofstream out(path + ".tmp");
+        out << m.dump(2) << "\n";
+    }
+    std::filesystem::rename(path + ".tmp", path);
+}
+
+void Runner::summary() const {
+    // Median Mrays/s of Embree per (scene, workload), for the ratio column.
+    std::map<std::pair<std::string, std::string>, double> embree;
+    auto med = [](const std::vector<ResultRow>& rows) {
+        std::vector<double> v;
+        for (const ResultRow& r : rows) v.push_back(r.mrays_per_s);
+        return median(v);
+    };
+    for (const auto& rows : jobs_)
+        if (!rows.empty() && rows[0].accel == "embree" && rows[0].status == "ok")
+            embree[{rows[0].scene, rows[0].workload}] = med(rows);
+
+    std::printf("\n%-16s %-9s %-24s %8s %9s %8s %9s %9s %6s  %s\n", "scene", "workload", "accel",
+                "rays", "Mrays/s", "x embree", "build ms", "MiB", "mism.", "status");
+    for (const auto& rows : jobs_) {
+        if (rows.empty()) continue;
+        const ResultRow& r = rows[0];
+        const double m = med(rows);
+        const auto e = embree.find({r.scene, r.workload});
+        char ratio[16] = "-";
+        if (e != embree.end() && e->second > 0 && r.status == "ok") std::snprintf(ratio, sizeof ratio, "%.2f", m / e->second);
+        std::string scene = r.scene.size() > 16 ? r.scene.substr(0, 15) + "~" : r.scene;
+        std::string accel = r.accel + (r.params.empty() ? "" : ":" + r.params);
+        if (accel.size() > 24) accel = accel.substr(0, 23) + "~";
+        const std::string mism = r.mismatches ? std::to_string(*r.mismatches) : "-";
+        std::printf("%-16s %-9s %-24s %8llu %9.3f %8s %9.1f %9.2f %6s  %s\n", scene.c_str(), r.workload.c_str(),
+                    accel.c_str(), static_cast<unsigned long long>(r.rays), r.status == "ok" || r.status == "mismatch" ? m : 0.0,
+                    ratio, r.build_ms, double(r.memory_bytes) / (1024.0 * 1024.0), mism.c_str(), r.status.c_str());
+    }
+    std::printf("\nMrays/s: median over %d repetitions, %d threads. Full results: %s/results.csv\n",
+                opt_.reps, threads_, opt_.out_dir.c_str());
+}
+
+int Runner::run() {
+    // Everything the command line names is checked before any work or output.
+    for (const std::string& s : opt_.scenes) check_scene_spec(s);
+    for (const std::string& a : opt_.accels) create_accelerator(a);
+    for (const std::string& w : opt_.workloads) check_workload_spec(w);
+    for (const std::string& w : opt_.workloads)
+        if (parse_spec(w).name == "file") read_rays(parse_spec(w).args);
+    for (const std::string& s : opt_.scenes) {
+        log("loading scene " + s + "...");
+        scenes_.push_back({s, load_scene(s)});
+        const Scene& sc = scenes_.back().loaded.scene;
+        log("  " + std::to_string(sc.num_triangles()) + " triangles, " + std::to_string(sc.spheres.size()) +
+            " spheres" + (sc.has_motion() ? ", moving" : "") + ", hash " + hex64(sc.content_hash()));
+    }
+
+    const auto start = Clock::now();
+    started_ = utc_now();
+    ResultsWriter writer(opt_.out_dir);
+    write_manifest("running", 0);
+    jobs_total_ = opt_.scenes.size() * opt_.accels.size() * opt_.workloads.size();
+    bool failures = false;
+    try {
+        failures = run_jobs(writer);
+    } catch (...) {
+        write_manifest("failed", ms_since(start) / 1000.0);
+        throw;
+    }
+    writer.complete();
+    write_manifest("complete", ms_since(start) / 1000.0);
+    summary();
+    return failures ? 1 : 0;
+}
+
+bool Runner::run_jobs(ResultsWriter& writer) {
+    bool failures = false;
+    for (const SceneEntry& scene : scenes_) {
+        refs_.clear();
+        const Scene& s = scene.loaded.scene;
+        for (const std::string& accel_spec : opt_.accels) {
+            CreatedAccelerator accel = create_accelerator(accel_spec);
+            const uint32_t caps = accel.accel->capabilities();
+            std::string unsupported;
+            if (!s.spheres.empty() && !(caps & kSpheres)) unsupported = "scenes with spheres not supported";
+            if (s.has_motion() && !(caps & kMotion)) unsupported = "moving primitives not supported";
+
+            std::string failed_status, failure;
+            double build_ms = 0;
+            if (unsupported.empty()) {
+                MemoryBudget budget(opt_.memory_budget);
+                const auto b = Clock::now();
+                try {
+                    accel.accel->build({s, budget, threads_});
+                } catch (const OverBudget& e) {
+                    failed_status = "over_budget", failure = e.what();
+                } catch (const std::exception& e) {
+                    failed_status = "error", failure = std::string("build failed: ") + e.what();
+                }
+                build_ms = ms_since(b);
+            }
+            for (size_t w = 0; w < opt_.workloads.size(); ++w) {
+                ResultRow base = base_row(scene, accel, w);
+                std::vector<ResultRow> rows;
+                if (!unsupported.empty() || !failed_status.empty()) {
+                    base.status = unsupported.empty() ? failed_status : "unsupported";
+                    base.message = unsupported.empty() ? failure : unsupported;
+                    base.build_ms = build_ms;
+                    rows = {base};
+                } else {
+                    try {
+                        rows = job(scene, accel, build_ms, w, base);
+                    } catch (const InputError&) {
+                        throw;
+                    } catch (const OverBudget& e) {
+                        base.status = "over_budget", base.message = e.what();
+                        rows = {base};
+                    } catch (const std::exception& e) {
+                        base.status = "error", base.message = e.what();
+                        rows = {base};
+                    }
+                }
+                writer.append(rows);
+                jobs_.push_back(rows);
+                failures |= rows[0].status == "error" || rows[0].status == "mismatch";
+                ++jobs_done_;
+                const ResultRow& r = rows[0];
+                char line[256];
+                std::vector<double> v;
+                for (const ResultRow& x : rows) v.push_back(x.mrays_per_s);
+                std::snprintf(line, sizeof line, "[%zu/%zu] %s | %s | %s: %s", jobs_done_, jobs_total_,
+                              r.scene.c_str(), accel_spec.c_str(), r.workload.c_str(), r.status.c_str());
+                std::string msg = line;
+                if (r.status == "ok" || r.status == "mismatch") {
+                    std::snprintf(line, sizeof line, ", %.3f Mrays/s, build %.1f ms, %llu mismatches", median(v),
+                                  r.build_ms, static_cast<unsigned long long>(r.mismatches.value_or(0)));
+                    msg += line;
+                }
+                if (!r.message.empty()) msg += " (" + r.message + ")";
+                log(msg);
+            }
+        }
+    }
+    return failures;
+}
+
+}  // namespace
+
+int run_benchmark(const RunOptions& options) { return Runner(options).run(); }
+
+}  // namespace rb

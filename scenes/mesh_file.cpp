@@ -1,0 +1,275 @@
+#include "mesh_file.h"
+
+#include <OpenMesh/Core/IO/IOManager.hh>
+#include <OpenMesh/Core/IO/importer/BaseImporter.hh>
+#include <OpenMesh/Core/System/omstream.hh>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace rb {
+
+namespace {
+
+namespace fs = std::filesystem;
+using OpenMesh::EdgeHandle;
+using OpenMesh::FaceHandle;
+using OpenMesh::HalfedgeHandle;
+using OpenMesh::VertexHandle;
+
+std::string lower_extension(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return ext;
+}
+
+/// Receives what OpenMesh's readers parse, as a raw polygon soup. Going through an OpenMesh
+/// mesh instead would drop every face that is not manifold ("complex edge"), silently losing
+/// geometry from real scans and architectural models; a ray tracer wants every face.
+class SoupImporter final : public OpenMesh::IO::BaseImporter {
+public:
+    std::vector<Vec3f> points;
+    std::vector<std::vector<int>> faces;
+
+    VertexHandle add_vertex(const OpenMesh::Vec3f& p) override {
+        points.push_back({p[0], p[1], p[2]});
+        return VertexHandle(int(points.size() - 1));
+    }
+    VertexHandle add_vertex(const OpenMesh::Vec3d& p) override {
+        return add_vertex(OpenMesh::Vec3f(float(p[0]), float(p[1]), float(p[2])));
+    }
+    VertexHandle add_vertex() override { return add_vertex(OpenMesh::Vec3f(0, 0, 0)); }
+    FaceHandle add_face(const VHandles& vs) override {
+        std::vector<int>& f = faces.emplace_back();
+        for (VertexHandle v : vs) f.push_back(v.idx());
+        return FaceHandle(int(faces.size() - 1));
+    }
+    void set_point(VertexHandle v, const OpenMesh::Vec3f& p) override {
+        if (v.idx() >= 0 && size_t(v.idx()) < points.size()) points[size_t(v.idx())] = {p[0], p[1], p[2]};
+    }
+    size_t n_vertices() const override { return points.size(); }
+    size_t n_faces() const override { return faces.size(); }
+    size_t n_edges() const override { return 0; }
+
+    // Everything else a reader may hand over (normals, colours, texture coordinates,
+    // connectivity) is not geometry a ray tracer needs.
+    HalfedgeHandle add_edge(VertexHandle, VertexHandle) override { return HalfedgeHandle(); }
+    FaceHandle add_face(HalfedgeHandle) override { return FaceHandle(); }
+    void add_face_texcoords(FaceHandle, VertexHandle, const std::vector<OpenMesh::Vec2f>&) override {}
+    void add_face_texcoords(FaceHandle, VertexHandle, const std::vector<OpenMesh::Vec3f>&) override {}
+    void set_face_texindex(FaceHandle, int) override {}
+    void set_halfedge(VertexHandle, HalfedgeHandle) override {}
+    void set_normal(VertexHandle, const OpenMesh::Vec3f&) override {}
+    void set_normal(VertexHandle, const OpenMesh::Vec3d&) override {}
+    void set_color(VertexHandle, const OpenMesh::Vec3uc&) override {}
+    void set_color(VertexHandle, const OpenMesh::Vec4uc&) override {}
+    void set_color(VertexHandle, const OpenMesh::Vec3f&) override {}
+    void set_color(VertexHandle, const OpenMesh::Vec4f&) override {}
+    void set_texcoord(VertexHandle, const OpenMesh::Vec2f&) override {}
+    void set_status(VertexHandle, const OpenMesh::Attributes::StatusInfo&) override {}
+    void set_next(HalfedgeHandle, HalfedgeHandle) override {}
+    void set_face(HalfedgeHandle, FaceHandle) override {}
+    void request_face_texcoords2D() override {}
+    void set_texcoord(HalfedgeHandle, const OpenMesh::Vec2f&) override {}
+    void set_texcoord(VertexHandle, const OpenMesh::Vec3f&) override {}
+    void set_texcoord(HalfedgeHandle, const OpenMesh::Vec3f&) override {}
+    void set_status(HalfedgeHandle, const OpenMesh::Attributes::StatusInfo&) override {}
+    void set_color(EdgeHandle, const OpenMesh::Vec3uc&) override {}
+    void set_color(EdgeHandle, const OpenMesh::Vec4uc&) override {}
+    void set_color(EdgeHandle, const OpenMesh::Vec3f&) override {}
+    void set_color(EdgeHandle, const OpenMesh::Vec4f&) override {}
+    void set_status(EdgeHandle, const OpenMesh::Attributes::StatusInfo&) override {}
+    void set_normal(FaceHandle, const OpenMesh::Vec3f&) override {}
+    void set_normal(FaceHandle, const OpenMesh::Vec3d&) override {}
+    void set_color(FaceHandle, const OpenMesh::Vec3uc&) override {}
+    void set_color(FaceHandle, const OpenMesh::Vec4uc&) override {}
+    void set_color(FaceHandle, const OpenMesh::Vec3f&) override {}
+    void set_color(FaceHandle, const OpenMesh::Vec4f&) override {}
+    void set_status(FaceHandle, const OpenMesh::Attributes::StatusInfo&) override {}
+    void add_texture_information(int, std::string) override {}
+};
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) {
+    throw InputError(path + ": " + what);
+}
+
+[[noreturn]] void fail_at(const std::string& path, size_t line, const std::string& what) {
+    throw InputError(path + ":" + std::to_string(line) + ": " + what);
+}
+
+/// Where the k-th vertex or face record of an ASCII file is, for error messages: OBJ counts
+/// "v" / "f" lines, PLY and OFF count data lines after the header. 0 if unknown (binary).
+size_t record_line(const std::string& path, const std::string& ext, bool face, size_t k,
+                   size_t vertex_count) {
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    size_t n = 0, seen = 0;
+    bool body = ext == ".obj";
+    size_t skip = face ? vertex_count : 0;
+    while (std::getline(in, line)) {
+        ++n;
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (ext == ".obj") {
+            const char* tag = face ? "f" : "v";
+            std::istringstream ls(line);
+            std::string first;
+            ls >> first;
+            if (first == tag && seen++ == k) return n;
+            continue;
+        }
+        if (!body) {
+            if (ext == ".ply" && line.rfind("format binary", 0) == 0) return 0;
+            if (ext == ".ply" && line == "end_header") body = true;
+            if (ext == ".off" && line.find_first_not_of(" \t") != std::string::npos &&
+                line[line.find_first_not_of(" \t")] != '#' && line.rfind("OFF", 0) != 0)
+                body = true;  // the counts line; data follows
+            continue;
+        }
+        if (line.find_first_not_of(" \t") == std::string::npos || line[0] == '#') continue;
+        if (skip > 0) {
+            --skip;
+            continue;
+        }
+        if (seen++ == k) return n;
+    }
+    return 0;
+}
+
+[[noreturn]] void fail_record(const std::string& path, const std::string& ext, bool face,
+                              size_t k, size_t vertex_count, const std::string& what) {
+    const size_t line = record_line(path, ext, face, k, vertex_count);
+    if (line) fail_at(path, line, what);
+    fail(path, what);
+}
+
+/// Rejects files whose header declares more elements than the file could hold, before any
+/// reader allocates for them (PLY "element vertex 4294967295" in a 100-byte file).
+void check_declared_counts(const std::string& path, const std::string& ext, uintmax_t size) {
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    if (ext == ".ply") {
+        std::getline(in, line);
+        if (line.rfind("ply", 0) != 0) fail_at(path, 1, "not a PLY file (no 'ply' magic)");
+        bool binary = false;
+        uintmax_t min_bytes = 0, header_bytes = line.size() + 1;
+        for (size_t n = 2; std::getline(in, line); ++n) {
+            header_bytes += line.size() + 1;
+            if (!line.empty() && line.back() == '\r') line.pop_back();
+            std::istringstream ls(line);
+            std::string word;
+            ls >> word;
+            if (word == "format") {
+                ls >> word;
+                binary = word != "ascii";
+            } else if (word == "element") {
+                std::string name;
+                long double count = -1;
+                ls >> name >> count;
+                if (!ls || count < 0) fail_at(path, n, "malformed element line '" + line + "'");
+                // Each element takes at least 4 bytes in binary (one float) and 2 in ASCII.
+                min_bytes += uintmax_t(std::min<long double>(count * (binary ? 4 : 2), 1e18L));
+            } else if (word == "end_header") {
+                if (min_bytes > size - std::min(size, header_bytes))
+                    fail_at(path, n, "the header declares more elements than the file's " +
+                                         std::to_string(size) + " bytes can hold (truncated?)");
+                return;
+            }
+            if (n > 10000) break;
+        }
+        fail(path, "PLY header has no end_header line");
+    }
+    if (ext == ".off") {
+        size_t n = 0;
+        while (std::getline(in, line)) {
+            ++n;
+            if (!line.empty() && line.back() == '\r') line.pop_back();
+            const size_t first = line.find_first_not_of(" \t");
+            if (first == std::string::npos || line[first] == '#') continue;
+            if (line.rfind("OFF", first) == first) {
+                line = line.substr(first + 3);
+                if (line.find_first_not_of(" \t") == std::string::npos) continue;
+            }
+            std::istringstream ls(line);
+            long double nv = -1, nf = -1;
+            ls >> nv >> nf;
+            if (!ls || nv < 0 || nf < 0) fail_at(path, n, "malformed OFF counts line");
+            // "x y z\n" needs at least 6 bytes, "3 a b c\n" at least 8.
+            if (nv * 6 + nf * 8 > (long double)size)
+                fail_at(path, n, "the header declares more vertices/faces than the file's " +
+                                     std::to_string(size) + " bytes can hold (truncated?)");
+            return;
+        }
+        fail(path, "OFF file has no counts line");
+    }
+    if (ext == ".stl") {
+        char head[5] = {};
+        in.read(head, 5);
+        if (std::string(head, 5) == "solid") return;  // ASCII STL: no declared counts
+        in.seekg(80);
+        uint32_t count = 0;
+        in.read(reinterpret_cast<char*>(&count), 4);
+        if (!in || 84 + uintmax_t(count) * 50 > size)
+            fail(path, "binary STL declares " + std::to_string(count) +
+                           " triangles but the file has only " + std::to_string(size) + " bytes");
+    }
+}
+
+}  // namespace
+
+bool is_mesh_path(const std::string& spec) {
+    const std::string ext = lower_extension(spec);
+    return ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl";
+}
+
+Scene load_mesh(const std::string& path) {
+    const std::string ext = lower_extension(path);
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) fail(path, "no such file");
+    const uintmax_t size = fs::file_size(path, ec);
+    if (ec) fail(path, "cannot read: " + ec.message());
+    if (!is_mesh_path(path)) fail(path, "unsupported format '" + ext + "' (OBJ, PLY, OFF, STL)");
+    if (size == 0) fail(path, "file is empty");
+    check_declared_counts(path, ext, size);
+
+    SoupImporter soup;
+    OpenMesh::IO::Options options;
+    omerr().disable();
+    omlog().disable();
+    bool ok = false;
+    try {
+        ok = OpenMesh::IO::IOManager().read(path, soup, options);
+    } catch (const std::exception& e) {
+        omerr().enable();
+        fail(path, std::string("OpenMesh could not read it: ") + e.what());
+    }
+    omerr().enable();
+    omlog().enable();
+    if (!ok) fail(path, "OpenMesh could not parse it as " + ext.substr(1) + " (malformed or truncated)");
+    if (soup.faces.empty()) fail(path, "no faces");
+
+    SceneBuilder builder(fs::path(path).filename().string());
+    for (size_t i = 0; i < soup.points.size(); ++i) {
+        if (!is_finite(soup.points[i]))
+            fail_record(path, ext, false, i, 0, "vertex " + std::to_string(i + 1) + " is not finite");
+        builder.add_vertex(soup.points[i]);
+    }
+    // Polygons become triangle fans, the convention of OBJ/PLY loaders everywhere.
+    for (size_t f = 0; f < soup.faces.size(); ++f) {
+        const std::vector<int>& face = soup.faces[f];
+        for (int v : face)
+            if (v < 0 || size_t(v) >= soup.points.size())
+                fail_record(path, ext, true, f, soup.points.size(),
+                            "face " + std::to_string(f + 1) + " refers to vertex " + std::to_string(v + 1) +
+                                " of " + std::to_string(soup.points.size()));
+        if (face.size() < 3)
+            fail_record(path, ext, true, f, soup.points.size(),
+                        "face " + std::to_string(f + 1) + " has fewer than 3 vertices");
+        for (size_t k = 1; k + 1 < face.size(); ++k)
+            builder.add_triangle(uint32_t(face[0]), uint32_t(face[k]), uint32_t(face[k + 1]));
+    }
+    return builder.finish();
+}
+
+}  // namespace rb
