@@ -253,53 +253,10 @@ BvhTree build_bvh(std::span<const Bounds3f> prim_bounds, const BvhBuildConfig& c
     const size_t n = prim_bounds.size();
     if (n == 0) return {};
     const size_t max_nodes = 2 * n - 1;
-    ScopedCharge scratch(budget, n * (sizeof(Vec3f) + sizeof(uint32_t)) + max_nodes * sizeof(BuildNode),
-                         "BVH build scratch");
-    budget.charge(max_nodes * sizeof(BvhNode) + n * sizeof(uint32_t), "BVH nodes");
+    ScopedCharge scratch(budget,
+                         n * (sizeof(Vec3f) + sizeof(uint32_t)) + max_nodes * (sizeof(BuildNode) + sizeof(BvhNode)),
+                         "BVH build");
     return Builder(prim_bounds, config).run();
-}
-
-double sah_cost(const BvhTree& tree, float cost_traversal, float cost_intersect) {
-    if (tree.nodes.empty()) return 0.0;
-    double sum = 0.0;
-    for (const BvhNode& node : tree.nodes)
-        sum += double(node.bounds.area()) *
-               (node.is_leaf() ? double(cost_intersect) * node.count : double(cost_traversal));
-    const double root = tree.nodes[0].bounds.area();
-    return root > 0.0 ? sum / root : 0.0;
-}
-
-std::string validate_bvh(const BvhTree& tree, std::span<const Bounds3f> prim_bounds) {
-    if (tree.nodes.empty()) return prim_bounds.empty() ? "" : "no nodes for a non-empty scene";
-    std::vector<uint32_t> seen(prim_bounds.size(), 0);
-    std::vector<std::pair<uint32_t, uint32_t>> stack{{0u, 0u}};  // (node, parent)
-    while (!stack.empty()) {
-        auto [index, parent] = stack.back();
-        stack.pop_back();
-        if (index >= tree.nodes.size()) return "node index out of range";
-        const BvhNode& node = tree.nodes[index];
-        if (index != 0 && !tree.nodes[parent].bounds.contains(node.bounds))
-            return "node " + std::to_string(index) + " pokes out of its parent";
-        if (node.is_leaf()) {
-            if (size_t(node.index) + node.count > tree.order.size()) return "leaf range out of bounds";
-            for (uint32_t i = node.index; i < node.index + node.count; ++i) {
-                const uint32_t p = tree.order[i];
-                if (p >= prim_bounds.size()) return "primitive id out of range";
-                ++seen[p];
-                if (!node.bounds.contains(prim_bounds[p]))
-                    return "primitive " + std::to_string(p) + " pokes out of its leaf";
-            }
-        } else {
-            if (node.index <= index + 1 || node.index >= tree.nodes.size())
-                return "interior node " + std::to_string(index) + " has a bad second child";
-            stack.push_back({index + 1, index});
-            stack.push_back({node.index, index});
-        }
-    }
-    for (size_t p = 0; p < seen.size(); ++p)
-        if (seen[p] != 1)
-            return "primitive " + std::to_string(p) + " is referenced " + std::to_string(seen[p]) + " times";
-    return "";
 }
 
 }  // namespace rb

@@ -310,7 +310,7 @@ void Runner::summary() const {
         return median(v);
     };
     for (const auto& rows : jobs_)
-        if (!rows.empty() && rows[0].accel == "embree" && rows[0].status == "ok")
+        if (!rows.empty() && rows[0].accel == "embree" && (rows[0].status == "ok" || rows[0].status == "mismatch"))
             embree[{rows[0].scene, rows[0].workload}] = med(rows);
 
     std::printf("\n%-16s %-9s %-24s %8s %9s %8s %9s %9s %6s  %s\n", "scene", "workload", "accel",
@@ -321,7 +321,7 @@ void Runner::summary() const {
         const double m = med(rows);
         const auto e = embree.find({r.scene, r.workload});
         char ratio[16] = "-";
-        if (e != embree.end() && e->second > 0 && r.status == "ok") std::snprintf(ratio, sizeof ratio, "%.2f", m / e->second);
+        if (e != embree.end() && e->second > 0 && (r.status == "ok" || r.status == "mismatch")) std::snprintf(ratio, sizeof ratio, "%.2f", m / e->second);
         std::string scene = r.scene.size() > 16 ? r.scene.substr(0, 15) + "~" : r.scene;
         std::string accel = r.accel + (r.params.empty() ? "" : ":" + r.params);
         if (accel.size() > 24) accel = accel.substr(0, 23) + "~";

@@ -11,6 +11,58 @@
 
 namespace rb {
 
+/// Factor that makes the far slab distance conservative (Ize, "Robust BVH ray traversal",
+/// JCGT 2(2), 2013): 1 + 2 * gamma(3) with gamma(n) = n eps / (1 - n eps), eps = 2^-24. Without
+/// it a ray grazing a box edge can lose the leaf that holds its hit, even with a watertight
+/// triangle test.
+inline constexpr float kRobustFarScale = 1.0f + 2.0f * (3.0f * 0x1p-24f) / (1.0f - 3.0f * 0x1p-24f);
+
+/// Where the ray's line enters and leaves a box (Kay & Kajiya 1986 slabs; the near plane of
+/// each axis chosen by the direction's sign, as Williams et al. 2005), the far distance widened
+/// by kRobustFarScale. The accumulators are the second operands of the comparisons, so the NaN
+/// of 0 * inf (an origin on a slab plane with a zero direction component) leaves them as they
+/// are. Every box test of every accelerator must compute exactly these numbers (the BVH's SIMD
+/// version does): the primitive tests below accept a hit only inside this interval of the
+/// primitive's own box, so a box enclosing it can never be culled while holding a hit.
+inline void slab_distances(const Bounds3f& box, const PreparedRay& r, float& near, float& far) {
+    near = -kInfinity;
+    far = kInfinity;
+    auto axis = [&](float lo, float hi, float org, float inv, bool negative) {
+        const float tn = ((negative ? hi : lo) - org) * inv;
+        const float tf = ((negative ? lo : hi) - org) * inv;
+        near = tn > near ? tn : near;
+        far = tf < far ? tf : far;
+    };
+    axis(box.lo.x, box.hi.x, r.org.x, r.inv_dir.x, r.negative[0]);
+    axis(box.lo.y, box.hi.y, r.org.y, r.inv_dir.y, r.negative[1]);
+    axis(box.lo.z, box.hi.z, r.org.z, r.inv_dir.z, r.negative[2]);
+    far *= kRobustFarScale;
+}
+
+/// Slab test of the segment [tmin, tmax] against a box, with tmax widened like the far
+/// distance, so a primitive at exactly tmax is kept. On a hit, `entry` is where the segment
+/// enters the box (tmin for an origin inside).
+inline bool intersect_box(const Bounds3f& box, const PreparedRay& r, float tmin, float tmax,
+                          float& entry, float& exit) {
+    float near, far;
+    slab_distances(box, r, near, far);
+    const float limit = tmax * kRobustFarScale;
+    entry = near > tmin ? near : tmin;
+    exit = far < limit ? far : limit;
+    return entry <= exit;
+}
+
+/// Whether a hit at t is consistent with the primitive's box: the box test with tmax = t
+/// passes (so every box enclosing it passes too, whatever the best distance a traversal has
+/// found) and t is not beyond the box's far distance. The near side gets the same widening as
+/// the far side: for a flat box (an axis-aligned triangle) the hit and the entry are one
+/// distance computed two ways, an ulp apart either way.
+inline bool in_slabs(const Bounds3f& box, const PreparedRay& r, float t) {
+    float near, far;
+    slab_distances(box, r, near, far);
+    return near <= t * kRobustFarScale && t <= far && near <= far;
+}
+
 /// Watertight ray-triangle test (Woop, Benthin, Wald, "Watertight ray/triangle intersection",
 /// JCGT 2(1), 2013). Two-sided. Returns true and fills t, u, v when the ray crosses the triangle
 /// at t in [ray.tmin, tmax]. Edge functions that come out exactly zero are recomputed in double
@@ -51,6 +103,11 @@ inline bool intersect_triangle(const PreparedRay& r, const Vec3f& p0, const Vec3
     }
     const float tf = float(th);
     if (!(tf >= r.tmin && tf <= tmax)) return false;
+    // A ray almost in the triangle's plane can pass the float edge tests where the exact ray
+    // misses, and the plane then puts t far outside the triangle. Such a t is rejected unless
+    // it lies in the triangle's own slab interval, which also guarantees that no box-culling
+    // accelerator can miss a hit that brute force reports.
+    if (!in_slabs(Bounds3f(min(min(p0, p1), p2), max(max(p0, p1), p2)), r, tf)) return false;
     const float rcp = 1.0f / det;
     t = tf;
     u = ev * rcp;
@@ -80,36 +137,12 @@ inline bool intersect_sphere(const PreparedRay& r, const Vec3f& center, float ra
     float th = t0;
     if (!(th >= r.tmin)) th = t1;
     if (!(th >= r.tmin && th <= tmax)) return false;
+    if (!in_slabs(Bounds3f(center - Vec3f(radius), center + Vec3f(radius)), r, th)) return false;
     t = th;
     const Vec3f n = (r.org + r.dir * th - center) * (1.0f / radius);
     u = 0.5f + std::atan2(n.y, n.x) * (0.5f / std::numbers::pi_v<float>);
     v = std::acos(std::clamp(n.z, -1.0f, 1.0f)) * (1.0f / std::numbers::pi_v<float>);
     return true;
-}
-
-/// Factor that makes the far slab distance conservative (Ize, "Robust BVH ray traversal",
-/// JCGT 2(2), 2013): 1 + 2 * gamma(3) with gamma(n) = n eps / (1 - n eps), eps = 2^-24. Without
-/// it a ray grazing a box edge can lose the leaf that holds its hit, even with a watertight
-/// triangle test.
-inline constexpr float kRobustFarScale = 1.0f + 2.0f * (3.0f * 0x1p-24f) / (1.0f - 3.0f * 0x1p-24f);
-
-/// Slab test (Kay & Kajiya 1986) of the segment [tmin, tmax] against a box. The comparisons are
-/// written so that a NaN from 0 * inf (origin on a slab plane, zero direction component) leaves
-/// the interval unchanged. On a hit, `entry` is where the ray enters (clamped to tmin).
-inline bool intersect_box(const Bounds3f& box, const PreparedRay& r, float tmin, float tmax,
-                          float& entry, float& exit) {
-    float tn = tmin, tf = tmax;
-    for (int i = 0; i < 3; ++i) {
-        float t0 = (box.lo[i] - r.org[i]) * r.inv_dir[i];
-        float t1 = (box.hi[i] - r.org[i]) * r.inv_dir[i];
-        if (t0 > t1) std::swap(t0, t1);
-        t1 *= kRobustFarScale;
-        tn = t0 > tn ? t0 : tn;
-        tf = t1 < tf ? t1 : tf;
-    }
-    entry = tn;
-    exit = tf;
-    return tn <= tf;
 }
 
 }  // namespace rb

@@ -54,6 +54,7 @@ inline bool closer(float t, uint32_t prim, const Hit& best) {
 struct PreparedRay {
     Vec3f org, dir;
     Vec3f inv_dir;   ///< 1/dir, keeping the sign of zero (1/-0 = -inf).
+    bool negative[3];  ///< sign bit of each direction component: the near slab is the high one
     float tmin, tmax, time;
     int kx, ky, kz;  ///< kz: the dominant axis of dir; kx, ky: the other two, winding kept.
     float sx, sy, sz;
@@ -61,6 +62,7 @@ struct PreparedRay {
     explicit PreparedRay(const Ray& r)
         : org(r.org), dir(r.dir), tmin(r.tmin), tmax(r.tmax), time(r.time) {
         inv_dir = {1.0f / r.dir.x, 1.0f / r.dir.y, 1.0f / r.dir.z};
+        for (int i = 0; i < 3; ++i) negative[i] = std::signbit(r.dir[i]);
         kz = max_axis(Vec3f(std::fabs(r.dir.x), std::fabs(r.dir.y), std::fabs(r.dir.z)));
         kx = (kz + 1) % 3;
         ky = (kx + 1) % 3;

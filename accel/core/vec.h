@@ -3,6 +3,8 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 
@@ -15,7 +17,9 @@ struct Vec3f {
     constexpr Vec3f(float x_, float y_, float z_) : x(x_), y(y_), z(z_) {}
     constexpr explicit Vec3f(float s) : x(s), y(s), z(s) {}
 
-    constexpr float operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
+    /// Indexed read as a load from memory, not a chain of comparisons: traversal code indexes
+    /// by per-ray axes, where a branch per access would mispredict.
+    constexpr float operator[](int i) const { return std::bit_cast<std::array<float, 3>>(*this)[size_t(i)]; }
     constexpr float& operator[](int i) { return i == 0 ? x : (i == 1 ? y : z); }
 
     constexpr Vec3f operator+(const Vec3f& o) const { return {x + o.x, y + o.y, z + o.z}; }
@@ -51,9 +55,14 @@ inline int max_axis(const Vec3f& v) {
 }
 
 /// Position of a linearly moving point at `time` in [0, 1]. Every accelerator and the oracle
-/// interpolate through this one function, so moving geometry is bit-identical everywhere.
+/// interpolate through this one function, so moving geometry is bit-identical everywhere. The
+/// result is clamped to the box of the two keyframes, which rounding could otherwise leave by an
+/// ulp: structures bound moving primitives by exactly that box.
 inline Vec3f lerp(const Vec3f& a, const Vec3f& b, float time) {
-    return a * (1.0f - time) + b * time;
+    const Vec3f p = a * (1.0f - time) + b * time;
+    return {std::clamp(p.x, std::min(a.x, b.x), std::max(a.x, b.x)),
+            std::clamp(p.y, std::min(a.y, b.y), std::max(a.y, b.y)),
+            std::clamp(p.z, std::min(a.z, b.z), std::max(a.z, b.z))};
 }
 
 /// Builds an orthonormal basis around a unit vector n (Duff et al., "Building an orthonormal
