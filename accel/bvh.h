@@ -72,7 +72,7 @@ public:
     /// Structural invariants of the traversal structure: every primitive referenced exactly
     /// once, child boxes inside their parent's, primitive boxes inside their leaf's, no empty
     /// interior node, depth within the traversal stack. Returns "" or the first violation.
-    std::string validate() const;
+    std::string validate() const override;
 
     template <class S> void closest(const PreparedRay& ray, Hit& hit, S& stats) const;
     template <class S> bool any(const PreparedRay& ray, S& stats) const;

@@ -11,6 +11,28 @@ struct EmbreeAccel::Handles {
     RTCScene scene = nullptr;
     std::string error;
 
+    /// Throws for the device's pending error, if any: OverBudget when the memory monitor
+    /// refused an allocation.
+    void throw_error(const MemoryBudget& budget) const {
+        const RTCError err = rtcGetDeviceError(device);
+        if (err == RTC_ERROR_OUT_OF_MEMORY)
+            throw OverBudget("Embree build exceeded the memory budget of " + std::to_string(budget.limit()) + " bytes");
+        if (err != RTC_ERROR_NONE || !error.empty())
+            throw std::runtime_error(error.empty() ? "Embree build failed" : error);
+    }
+
+    /// rtcSetNewGeometryBuffer, which returns null when the allocation was refused.
+    void* new_buffer(RTCGeometry g, RTCBufferType type, unsigned slot, RTCFormat format, size_t stride,
+                     size_t count, const MemoryBudget& budget) const {
+        void* p = rtcSetNewGeometryBuffer(g, type, slot, format, stride, count);
+        if (!p) {
+            rtcReleaseGeometry(g);
+            throw_error(budget);
+            throw std::runtime_error("Embree could not allocate a geometry buffer");
+        }
+        return p;
+    }
+
     ~Handles() {
         if (scene) rtcReleaseScene(scene);
         if (device) rtcReleaseDevice(device);
@@ -90,14 +112,14 @@ void EmbreeAccel::build(const BuildContext& ctx) {
         for (unsigned step = 0; step < (moving ? 2u : 1u); ++step) {
             const auto& pos = step == 0 ? s.positions : s.positions_t1;
             // Embree reads vertex buffers with 16-byte loads: keep one float of padding.
-            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-                g, RTC_BUFFER_TYPE_VERTEX, step, RTC_FORMAT_FLOAT3, 4 * sizeof(float), pos.size() + 1));
+            auto* v = static_cast<float*>(
+                handles_->new_buffer(g, RTC_BUFFER_TYPE_VERTEX, step, RTC_FORMAT_FLOAT3, 4 * sizeof(float), pos.size() + 1, ctx.budget));
             for (size_t i = 0; i < pos.size(); ++i) {
                 v[4 * i] = pos[i].x, v[4 * i + 1] = pos[i].y, v[4 * i + 2] = pos[i].z, v[4 * i + 3] = 0;
             }
         }
-        auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
-            g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), s.triangles.size()));
+        auto* idx = static_cast<uint32_t*>(
+            handles_->new_buffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), s.triangles.size(), ctx.budget));
         for (size_t i = 0; i < s.triangles.size(); ++i)
             for (int k = 0; k < 3; ++k) idx[3 * i + k] = s.triangles[i][k];
         rtcCommitGeometry(g);
@@ -109,8 +131,8 @@ void EmbreeAccel::build(const BuildContext& ctx) {
         const bool moving = !s.sphere_centers_t1.empty();
         rtcSetGeometryTimeStepCount(g, moving ? 2 : 1);
         for (unsigned step = 0; step < (moving ? 2u : 1u); ++step) {
-            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-                g, RTC_BUFFER_TYPE_VERTEX, step, RTC_FORMAT_FLOAT4, 4 * sizeof(float), s.spheres.size()));
+            auto* v = static_cast<float*>(
+                handles_->new_buffer(g, RTC_BUFFER_TYPE_VERTEX, step, RTC_FORMAT_FLOAT4, 4 * sizeof(float), s.spheres.size(), ctx.budget));
             for (size_t i = 0; i < s.spheres.size(); ++i) {
                 const Vec3f c = step == 0 ? s.spheres[i].center : s.sphere_centers_t1[i];
                 v[4 * i] = c.x, v[4 * i + 1] = c.y, v[4 * i + 2] = c.z, v[4 * i + 3] = s.spheres[i].radius;
@@ -121,12 +143,7 @@ void EmbreeAccel::build(const BuildContext& ctx) {
         rtcReleaseGeometry(g);
     }
     rtcCommitScene(scene);
-    const RTCError err = rtcGetDeviceError(handles_->device);
-    if (err == RTC_ERROR_OUT_OF_MEMORY)
-        throw OverBudget("Embree build exceeded the memory budget of " +
-                         std::to_string(ctx.budget.limit()) + " bytes");
-    if (err != RTC_ERROR_NONE || !handles_->error.empty())
-        throw std::runtime_error(handles_->error.empty() ? "Embree build failed" : handles_->error);
+    handles_->throw_error(ctx.budget);
 }
 
 void EmbreeAccel::closest_hit(std::span<const Ray> rays, std::span<Hit> hits,

@@ -5,6 +5,8 @@
 #include <OpenMesh/Core/System/omstream.hh>
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -144,17 +146,27 @@ size_t record_line(const std::string& path, const std::string& ext, bool face, s
     fail(path, what);
 }
 
+/// What the header of a PLY or OFF file declares, for the record checks.
+struct Layout {
+    bool ascii = false;
+    size_t header_lines = 0;           ///< lines before the first record
+    uint64_t vertices = 0, faces = 0;  ///< leading vertex and face records
+    bool vertex_then_face = false;     ///< the first two elements are vertices and faces
+};
+
 /// Rejects files whose header declares more elements than the file could hold, before any
 /// reader allocates for them (PLY "element vertex 4294967295" in a 100-byte file).
-void check_declared_counts(const std::string& path, const std::string& ext, uintmax_t size) {
+Layout check_header(const std::string& path, const std::string& ext, uintmax_t size) {
     std::ifstream in(path, std::ios::binary);
     std::string line;
+    Layout layout;
     if (ext == ".ply") {
         std::getline(in, line);
         if (line.rfind("ply", 0) != 0) fail_at(path, 1, "not a PLY file (no 'ply' magic)");
-        bool binary = false;
         uintmax_t min_bytes = 0, header_bytes = line.size() + 1;
-        for (size_t n = 2; std::getline(in, line); ++n) {
+        std::vector<std::string> elements;
+        std::vector<long double> counts;
+        for (size_t n = 2; n <= 10000 && std::getline(in, line); ++n) {
             header_bytes += line.size() + 1;
             if (!line.empty() && line.back() == '\r') line.pop_back();
             std::istringstream ls(line);
@@ -162,28 +174,31 @@ void check_declared_counts(const std::string& path, const std::string& ext, uint
             ls >> word;
             if (word == "format") {
                 ls >> word;
-                binary = word != "ascii";
+                layout.ascii = word == "ascii";
             } else if (word == "element") {
                 std::string name;
                 long double count = -1;
                 ls >> name >> count;
                 if (!ls || count < 0) fail_at(path, n, "malformed element line '" + line + "'");
+                elements.push_back(name);
+                counts.push_back(count);
                 // Each element takes at least 4 bytes in binary (one float) and 2 in ASCII.
-                min_bytes += uintmax_t(std::min<long double>(count * (binary ? 4 : 2), 1e18L));
+                min_bytes += uintmax_t(std::min<long double>(count * (layout.ascii ? 2 : 4), 1e18L));
             } else if (word == "end_header") {
                 if (min_bytes > size - std::min(size, header_bytes))
                     fail_at(path, n, "the header declares more elements than the file's " +
                                          std::to_string(size) + " bytes can hold (truncated?)");
-                return;
+                layout.header_lines = n;
+                layout.vertex_then_face = elements.size() >= 2 && elements[0] == "vertex" && elements[1] == "face";
+                if (layout.vertex_then_face) layout.vertices = uint64_t(counts[0]), layout.faces = uint64_t(counts[1]);
+                return layout;
             }
-            if (n > 10000) break;
         }
         fail(path, "PLY header has no end_header line");
     }
     if (ext == ".off") {
-        size_t n = 0;
-        while (std::getline(in, line)) {
-            ++n;
+        layout.ascii = true;
+        for (size_t n = 1; std::getline(in, line); ++n) {
             if (!line.empty() && line.back() == '\r') line.pop_back();
             const size_t first = line.find_first_not_of(" \t");
             if (first == std::string::npos || line[first] == '#') continue;
@@ -199,14 +214,17 @@ void check_declared_counts(const std::string& path, const std::string& ext, uint
             if (nv * 6 + nf * 8 > (long double)size)
                 fail_at(path, n, "the header declares more vertices/faces than the file's " +
                                      std::to_string(size) + " bytes can hold (truncated?)");
-            return;
+            layout.header_lines = n;
+            layout.vertices = uint64_t(nv), layout.faces = uint64_t(nf);
+            layout.vertex_then_face = true;
+            return layout;
         }
         fail(path, "OFF file has no counts line");
     }
     if (ext == ".stl") {
         char head[5] = {};
         in.read(head, 5);
-        if (std::string(head, 5) == "solid") return;  // ASCII STL: no declared counts
+        if (std::string(head, 5) == "solid") return layout;  // ASCII STL: no declared counts
         in.seekg(80);
         uint32_t count = 0;
         in.read(reinterpret_cast<char*>(&count), 4);
@@ -214,6 +232,67 @@ void check_declared_counts(const std::string& path, const std::string& ext, uint
             fail(path, "binary STL declares " + std::to_string(count) +
                            " triangles but the file has only " + std::to_string(size) + " bytes");
     }
+    return layout;
+}
+
+bool finite_number(const std::string& word) {
+    double value = 0;
+    const char* end = word.data() + word.size();
+    auto [p, ec] = std::from_chars(word.data(), end, value);
+    return ec == std::errc() && p == end && std::isfinite(value);
+}
+
+/// OpenMesh's text readers do not report a record they cannot parse: a vertex line with "nan"
+/// is skipped (shifting every later index) or read as garbage, and short faces are dropped. So
+/// before OpenMesh reads, every vertex record must be finite numbers and every face record hold
+/// at least three vertices (in range, where the format numbers them plainly); an error names
+/// the line.
+void check_records(const std::string& path, const std::string& ext, const Layout& layout) {
+    const bool obj = ext == ".obj";
+    if (!obj && !(layout.ascii && layout.vertex_then_face)) return;
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    uint64_t vertices = 0, faces = 0;
+    for (size_t n = 1; std::getline(in, line); ++n) {
+        if (!obj && n <= layout.header_lines) continue;
+        std::istringstream ls(line);
+        std::vector<std::string> words;
+        for (std::string w; ls >> w;) words.push_back(w);
+        if (words.empty() || words[0][0] == '#') continue;
+        bool vertex = false, face = false;
+        if (obj) {
+            vertex = words[0] == "v", face = words[0] == "f";
+            if (vertex && words.size() < 4) fail_at(path, n, "vertex has fewer than 3 coordinates");
+            if (face && words.size() < 4) fail_at(path, n, "face has fewer than 3 vertices");
+            if (vertex) words.erase(words.begin()), words.resize(3);
+        } else {
+            vertex = vertices < layout.vertices;
+            face = !vertex && faces < layout.faces;
+            if (!vertex && !face) break;
+        }
+        if (vertex) {
+            ++vertices;
+            for (const std::string& w : words)
+                if (!finite_number(w)) fail_at(path, n, "vertex coordinate '" + w + "' is not a finite number");
+        } else if (face && !obj) {  // OBJ's relative and v/vt/vn indices are checked after reading
+            ++faces;
+            long long count = -1;
+            std::from_chars(words[0].data(), words[0].data() + words[0].size(), count);
+            if (count < 3) fail_at(path, n, "face has fewer than 3 vertices");
+            if (words.size() < size_t(count) + 1) fail_at(path, n, "face record is truncated");
+            for (size_t k = 1; k <= size_t(count); ++k) {
+                long long index = -1;
+                const char* end = words[k].data() + words[k].size();
+                auto [p, ec] = std::from_chars(words[k].data(), end, index);
+                if (ec != std::errc() || p != end || index < 0 || uint64_t(index) >= layout.vertices)
+                    fail_at(path, n, "face refers to vertex '" + words[k] + "' of " + std::to_string(layout.vertices));
+            }
+        }
+    }
+    if (!obj && (vertices < layout.vertices || faces < layout.faces))
+        fail(path, "truncated: the header declares " + std::to_string(layout.vertices) + " vertices and " +
+                       std::to_string(layout.faces) + " faces, the file holds " + std::to_string(vertices) +
+                       " and " + std::to_string(faces));
 }
 
 }  // namespace
@@ -231,7 +310,7 @@ Scene load_mesh(const std::string& path) {
     if (ec) fail(path, "cannot read: " + ec.message());
     if (!is_mesh_path(path)) fail(path, "unsupported format '" + ext + "' (OBJ, PLY, OFF, STL)");
     if (size == 0) fail(path, "file is empty");
-    check_declared_counts(path, ext, size);
+    check_records(path, ext, check_header(path, ext, size));
 
     SoupImporter soup;
     OpenMesh::IO::Options options;

@@ -65,6 +65,11 @@ public:
     virtual size_t memory_bytes() const = 0;
 
     virtual StructureStats structure_stats() const = 0;
+
+    /// Checks the built structure's invariants (every primitive referenced, child bounds inside
+    /// parents, ...); returns "" or the first violation. Run after every build in the tests.
+    /// Structures we do not own (Embree, CGAL) have nothing to check.
+    virtual std::string validate() const { return ""; }
 };
 
 /// Implements the batch calls of Accelerator for a technique `T` (CRTP) that provides

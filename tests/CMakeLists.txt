@@ -1,0 +1,15 @@
+# GoogleTest suites, discovered by ctest. The conformance suite is labelled `conformance`,
+# the rest `unit`; harness end-to-end tests are `harness`.
+include(GoogleTest)
+
+function(rb_test name label)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE rb_harness GTest::gtest_main)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+rb_test(test_core unit)
+rb_test(test_scenes unit)
+rb_test(test_input_errors unit)
+rb_test(test_accelerators conformance)
+rb_test(test_harness harness)

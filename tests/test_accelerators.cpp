@@ -1,0 +1,189 @@
+// Conformance: every accelerator in the registry against brute force on several scenes (one
+// with spheres, one with moving primitives, degenerate ones) and on random and adversarial rays.
+//
+// Accelerators that share our primitive tests must agree with brute force bit for bit on every
+// ray. External engines (Embree, CGAL) compute their own intersections: on ordinary rays they
+// must agree within the t tolerance; on the adversarial groups their disagreement rates are
+// printed, not asserted, since edge, tie and in-plane semantics legitimately differ.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <memory>
+
+#include "brute.h"
+#include "bvh.h"
+#include "registry.h"
+#include "scene_builder.h"
+#include "scene_registry.h"
+#include "trace.h"
+#include "verify.h"
+
+namespace rb {
+namespace {
+
+constexpr size_t kRaysPerGroup = 1500;  // 8 groups: 12 000 rays per scene
+
+/// A scene with everything the accelerators are checked against, made once per scene spec.
+struct Reference {
+    Scene scene;
+    std::vector<RayGroup> groups;
+    std::vector<Answers> closest, any;  // brute force, per group
+};
+
+Scene duplicates_scene() {
+    // Many copies of one triangle: SAH builders cannot split them (Embree's
+    // overlapping_primitives test), so the count-halving fallback must take over.
+    SceneBuilder b("duplicates");
+    for (int i = 0; i < 3000; ++i) b.add_triangle({0, 0, 0}, {1, 0, 0}, {0, 1, 0.5f});
+    b.add_triangle({0, 0, 1}, {1, 0, 1}, {0, 1, 1});
+    Scene s = b.finish();
+    return s;
+}
+
+const Reference& reference(const std::string& spec) {
+    static std::map<std::string, std::unique_ptr<Reference>> cache;
+    auto& slot = cache[spec];
+    if (!slot) {
+        slot = std::make_unique<Reference>();
+        slot->scene = spec == "duplicates" ? duplicates_scene() : load_scene(spec).scene;
+        slot->groups = adversarial_rays(slot->scene, kRaysPerGroup, 11);
+        BruteForce brute;
+        MemoryBudget budget;
+        brute.build({slot->scene, budget, 2});
+        for (const RayGroup& g : slot->groups) {
+            slot->closest.push_back(trace(brute, g.rays, Query::Closest, 2));
+            slot->any.push_back(trace(brute, g.rays, Query::Any, 2));
+        }
+    }
+    return *slot;
+}
+
+const std::vector<std::string> kScenes = {
+    "teapot-stadium:teapot_tris=2000,stadium_tris=20000",
+    "random:n=3000,spheres=400,size=0.05",           // spheres
+    "random:n=2000,spheres=200,size=0.05,motion=0.1",  // moving primitives
+    "duplicates",
+    "random:n=0",                                     // empty
+};
+
+/// The accelerators under test: every registry entry with its defaults, plus variants.
+std::vector<std::string> accelerator_specs() {
+    std::vector<std::string> specs;
+    for (const AcceleratorInfo& info : accelerator_registry()) specs.push_back(info.name);
+    for (const char* variant : {"bvh:split=sah", "bvh:leaf=1", "bvh:leaf=16,bins=4"}) specs.push_back(variant);
+    return specs;
+}
+
+class Conformance : public ::testing::TestWithParam<std::tuple<std::string, std::string>> {};
+
+TEST_P(Conformance, AgreesWithBruteForce) {
+    const auto& [accel_spec, scene_spec] = GetParam();
+    const Reference& ref = reference(scene_spec);
+    CreatedAccelerator made = create_accelerator(accel_spec);
+    Accelerator& accel = *made.accel;
+    const uint32_t caps = accel.capabilities();
+    if ((!ref.scene.spheres.empty() && !(caps & kSpheres)) || (ref.scene.has_motion() && !(caps & kMotion)))
+        GTEST_SKIP() << accel_spec << " does not support this scene (reported as 'unsupported' by raybench run)";
+
+    MemoryBudget budget;
+    accel.build({ref.scene, budget, 2});
+    EXPECT_EQ(accel.validate(), "");
+    const bool exact = caps & kSharedTests;
+
+    for (size_t g = 0; g < ref.groups.size(); ++g) {
+        const RayGroup& group = ref.groups[g];
+        const Answers closest = trace(accel, group.rays, Query::Closest, 2);
+        const Answers any = trace(accel, group.rays, Query::Any, 2);
+        size_t closest_bad = 0, any_bad = 0, inconsistent = 0;
+        for (size_t i = 0; i < group.rays.size(); ++i) {
+            const bool differs = compare_hit(ref.closest[g].hits[i], closest.hits[i], exact) == Agreement::Different;
+            closest_bad += differs;
+            any_bad += ref.any[g].occluded[i] != any.occluded[i];
+            inconsistent += bool(any.occluded[i]) != closest.hits[i].hit();
+            if (differs && exact && closest_bad <= 3) {
+                const Ray& r = group.rays[i];
+                ADD_FAILURE() << group.name << " ray " << i << " org " << r.org.x << "," << r.org.y << "," << r.org.z
+                              << " dir " << r.dir.x << "," << r.dir.y << "," << r.dir.z << ": brute t="
+                              << ref.closest[g].hits[i].t << " prim=" << ref.closest[g].hits[i].prim
+                              << ", got t=" << closest.hits[i].t << " prim=" << closest.hits[i].prim;
+            }
+        }
+        const bool ordinary = group.name == "random" || group.name == "from-outside" || group.name == "invalid";
+        if (exact) {
+            EXPECT_EQ(closest_bad, 0u) << group.name;
+            EXPECT_EQ(any_bad, 0u) << group.name;
+            EXPECT_EQ(inconsistent, 0u) << group.name << ": any hit disagrees with closest hit";
+        } else if (ordinary) {
+            EXPECT_LE(double(closest_bad), 1e-3 * double(group.rays.size())) << group.name;
+            EXPECT_LE(double(any_bad), 1e-3 * double(group.rays.size())) << group.name;
+        } else {
+            std::printf("  %-12s %-15s closest disagree %5.2f%%, any disagree %5.2f%%\n", accel_spec.c_str(),
+                        group.name.c_str(), 100.0 * double(closest_bad) / double(group.rays.size()),
+                        100.0 * double(any_bad) / double(group.rays.size()));
+        }
+    }
+}
+
+// Same seed, same answers and the same summed counters with one thread and with several.
+TEST_P(Conformance, DeterministicAcrossThreadCounts) {
+    const auto& [accel_spec, scene_spec] = GetParam();
+    const Reference& ref = reference(scene_spec);
+    CreatedAccelerator made = create_accelerator(accel_spec);
+    const uint32_t caps = made.accel->capabilities();
+    if ((!ref.scene.spheres.empty() && !(caps & kSpheres)) || (ref.scene.has_motion() && !(caps & kMotion)))
+        GTEST_SKIP();
+    MemoryBudget budget;
+    made.accel->build({ref.scene, budget, 2});
+    for (Query q : {Query::Closest, Query::Any}) {
+        TraversalCounters one, four;
+        const Answers a = trace(*made.accel, ref.groups[0].rays, q, 1, &one);
+        const Answers b = trace(*made.accel, ref.groups[0].rays, q, 4, &four);
+        EXPECT_EQ(a.checksum(), b.checksum());
+        EXPECT_EQ(one, four);
+        EXPECT_EQ(trace(*made.accel, ref.groups[0].rays, q, 2).checksum(), a.checksum()) << "timed != counted pass";
+    }
+}
+
+std::string test_name(const ::testing::TestParamInfo<Conformance::ParamType>& info) {
+    std::string name = std::get<0>(info.param) + "__" + std::get<1>(info.param);
+    for (char& c : name)
+        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    return name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Registry, Conformance,
+                         ::testing::Combine(::testing::ValuesIn(accelerator_specs()), ::testing::ValuesIn(kScenes)),
+                         test_name);
+
+// Builds are deterministic: the same scene gives the same structure for any thread count.
+TEST(BvhBuild, DeterministicForAnyThreadCount) {
+    const Scene scene = load_scene("teapot-stadium:teapot_tris=2000,stadium_tris=20000").scene;
+    std::vector<Bounds3f> boxes;
+    for (uint32_t p = 0; p < scene.num_primitives(); ++p) boxes.push_back(scene.prim_bounds(p));
+    for (BvhSplit split : {BvhSplit::BinnedSah, BvhSplit::SweepSah}) {
+        MemoryBudget budget;
+        BvhBuildConfig one, two;
+        one.split = two.split = split;
+        two.threads = 2;
+        const BvhTree a = build_bvh(boxes, one, budget), b = build_bvh(boxes, two, budget);
+        ASSERT_EQ(a.order, b.order);
+        ASSERT_EQ(a.nodes.size(), b.nodes.size());
+        for (size_t i = 0; i < a.nodes.size(); ++i) {
+            EXPECT_EQ(a.nodes[i].index, b.nodes[i].index);
+            EXPECT_EQ(a.nodes[i].count, b.nodes[i].count);
+        }
+    }
+}
+
+TEST(BvhBuild, OverBudgetIsReportedNotACrash) {
+    const Scene scene = load_scene("random:n=20000").scene;
+    CreatedAccelerator bvh = create_accelerator("bvh");
+    MemoryBudget budget(64 * 1024);
+    EXPECT_THROW(bvh.accel->build({scene, budget, 1}), OverBudget);
+    CreatedAccelerator embree = create_accelerator("embree");
+    MemoryBudget tiny(64 * 1024);
+    EXPECT_THROW(embree.accel->build({scene, tiny, 1}), OverBudget);
+}
+
+}  // namespace
+}  // namespace rb

@@ -1,0 +1,176 @@
+// Bad input: every malformed mesh, spec or ray file is an InputError that names the file (and
+// the line, where the format has lines) or the parameter; nothing crashes.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "mesh_file.h"
+#include "ray_file.h"
+#include "registry.h"
+#include "scene_registry.h"
+#include "workloads.h"
+
+namespace rb {
+namespace {
+
+namespace fs = std::filesystem;
+
+class InputErrors : public ::testing::Test {
+protected:
+    fs::path dir_;
+    void SetUp() override {
+        dir_ = fs::temp_directory_path() / ("rb-input-" + std::to_string(::getpid()));
+        fs::create_directories(dir_);
+    }
+    void TearDown() override { fs::remove_all(dir_); }
+
+    std::string write(const std::string& name, const std::string& content) {
+        const fs::path p = dir_ / name;
+        std::ofstream(p, std::ios::binary) << content;
+        return p.string();
+    }
+
+    /// The message of the InputError that loading `path` throws ("" if it loads).
+    static std::string load_error(const std::string& path) {
+        try {
+            load_mesh(path);
+        } catch (const InputError& e) {
+            return e.what();
+        }
+        return "";
+    }
+
+    void expect_error(const std::string& path, const std::string& fragment) {
+        const std::string message = load_error(path);
+        ASSERT_FALSE(message.empty()) << path << " loaded";
+        EXPECT_NE(message.find(path), std::string::npos) << message;
+        EXPECT_NE(message.find(fragment), std::string::npos) << message;
+    }
+};
+
+const char* const kCube =
+    "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+    "f 1 2 3\nf 1 3 4\n";
+
+TEST_F(InputErrors, ValidObjLoads) { EXPECT_EQ(load_mesh(write("ok.obj", kCube)).num_triangles(), 2u); }
+
+TEST_F(InputErrors, ObjIndexOutOfRange) {
+    expect_error(write("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n"), ":5:");
+}
+
+TEST_F(InputErrors, ObjNegativeIndexBeyondStart) {
+    expect_error(write("negative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -7\n"), ":4:");
+}
+
+TEST_F(InputErrors, ObjNonFiniteCoordinates) {
+    expect_error(write("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"), ":2:");
+    expect_error(write("inf.obj", "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n"), ":3:");
+}
+
+TEST_F(InputErrors, ObjTruncatedAndDegenerateFaces) {
+    expect_error(write("short.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n"), "fewer than 3");
+    expect_error(write("empty.obj", ""), "empty");
+    expect_error(write("nofaces.obj", "v 0 0 0\nv 1 0 0\n"), "no faces");
+}
+
+TEST_F(InputErrors, PlyDeclaredCountsBeyondTheFile) {
+    expect_error(write("huge.ply",
+                       "ply\nformat ascii 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n"
+                       "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                       "0 0 0\n"),
+                 "more elements than the file");
+    expect_error(write("huge-binary.ply",
+                       "ply\nformat binary_little_endian 1.0\nelement vertex 4294967295\nproperty float x\n"
+                       "property float y\nproperty float z\nend_header\n"),
+                 "more elements than the file");
+}
+
+TEST_F(InputErrors, PlyMalformedHeaderAndIndices) {
+    expect_error(write("noend.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"), "end_header");
+    expect_error(write("magic.ply", "plx\nformat ascii 1.0\n"), "magic");
+    expect_error(write("index.ply",
+                       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                       "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                       "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"),
+                 "refers to vertex");
+}
+
+TEST_F(InputErrors, PlyAndOffNonFiniteOrBadRecords) {
+    const std::string header =
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+        "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+    expect_error(write("nan.ply", header + "0 0 0\nnan 1 0\n0 1 0\n3 0 1 2\n"), ":11:");
+    expect_error(write("short.ply", header + "0 0 0\n1 0 0\n0 1 0\n2 0 1\n"), "fewer than 3");
+    expect_error(write("cut.ply", header + "0 0 0\n1 0 0\n"), "truncated");
+    expect_error(write("inf.off", "OFF\n3 1 0\n0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n"), ":4:");
+    expect_error(write("index.off", "OFF\n3 1 0\n0 0 0\n1 1 0\n0 1 0\n3 0 1 -1\n"), ":6:");
+}
+
+TEST_F(InputErrors, PlyTruncatedBinary) {
+    std::string body =
+        "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+    const float v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    body.append(reinterpret_cast<const char*>(v), 20);  // cut in the middle of the vertices
+    const std::string message = load_error(write("cut.ply", body));
+    EXPECT_NE(message.find("cut.ply"), std::string::npos) << message;
+}
+
+TEST_F(InputErrors, OffAndStlCounts) {
+    expect_error(write("huge.off", "OFF\n100000000 5 0\n0 0 0\n"), "more vertices/faces");
+    std::string stl(80, ' ');
+    const uint32_t count = 1000;
+    stl.append(reinterpret_cast<const char*>(&count), 4);
+    stl.append(100, '\0');
+    expect_error(write("cut.stl", stl), "declares 1000 triangles");
+}
+
+TEST_F(InputErrors, MissingFileAndUnknownFormat) {
+    expect_error((dir_ / "absent.obj").string(), "no such file");
+    EXPECT_THROW(load_scene(write("scene.xyz", "x")), InputError);  // not a mesh spec: unknown scene
+}
+
+TEST_F(InputErrors, SpecsNameWhatIsWrong) {
+    auto error_of = [](auto&& fn) {
+        try {
+            fn();
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    EXPECT_NE(error_of([] { create_accelerator("octopus"); }).find("known: brute bvh embree cgal-aabb"), std::string::npos);
+    EXPECT_NE(error_of([] { create_accelerator("bvh:splt=sah"); }).find("unknown parameter 'splt'"), std::string::npos);
+    EXPECT_NE(error_of([] { check_workload_spec("sideways"); }).find("unknown workload"), std::string::npos);
+    EXPECT_NE(error_of([] { check_workload_spec("primary:width=-3"); }).find("width=-3"), std::string::npos);
+    EXPECT_NE(error_of([] { check_scene_spec("random:n=ten"); }).find("n=ten"), std::string::npos);
+}
+
+TEST_F(InputErrors, RayFiles) {
+    const std::string good = write("good.csv", "ox,oy,oz,dx,dy,dz,tmin,tmax\n0,0,0,1,0,0,0,inf\n1,2,3,0,0,-1,0.5,10\n");
+    ASSERT_EQ(read_rays(good).size(), 2u);
+    auto error_of = [](const std::string& path) {
+        try {
+            read_rays(path);
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    EXPECT_NE(error_of(write("nan.csv", "ox,oy,oz,dx,dy,dz,tmin,tmax\n0,0,0,1,0,0,0,1\n0,nan,0,1,0,0,0,1\n"))
+                  .find("nan.csv:3:"),
+              std::string::npos);
+    EXPECT_NE(error_of(write("cols.csv", "ox,oy,oz,dx,dy\n")).find("lacks column 'dz'"), std::string::npos);
+    EXPECT_NE(error_of(write("zero.csv", "ox,oy,oz,dx,dy,dz,tmin,tmax\n0,0,0,0,0,0,0,1\n")).find("zero.csv:2:"),
+              std::string::npos);
+    // Binary: written, read back, then truncated.
+    const std::string bin = (dir_ / "rays.bin").string();
+    write_rays_binary(bin, read_rays(good));
+    EXPECT_EQ(read_rays(bin).size(), 2u);
+    fs::resize_file(bin, fs::file_size(bin) - 5);
+    EXPECT_NE(error_of(bin).find("truncated"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rb
