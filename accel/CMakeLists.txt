@@ -1,18 +1,21 @@
-# The accelerators. CGAL is confined to cgal_aabb.cpp: it is slow to compile and adds
+# rb_core: rays, scenes, shared primitive tests, parameters. rb_accel: the accelerators and their
+# registry. CGAL is confined to cgal_aabb.cpp (rb_cgal): it is slow to compile and adds
 # -frounding-math to what it touches.
-set(RB_ACCEL_CORE_SOURCES core/scene.cpp core/params.cpp)
+add_library(rb_core STATIC core/scene.cpp core/params.cpp)
+target_include_directories(rb_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rb_core PUBLIC rb_options)
+
+# The BVH's sources, also compiled into the zero-cost benchmark with the counters stripped.
+set(RB_BVH_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bvh.cpp ${CMAKE_CURRENT_SOURCE_DIR}/bvh_build.cpp
+    CACHE INTERNAL "BVH sources")
 
 add_library(rb_accel STATIC
-  ${RB_ACCEL_CORE_SOURCES}
   brute.cpp
-  bvh.cpp bvh_build.cpp
+  ${RB_BVH_SOURCES}
   embree_ref.cpp
   registry.cpp
 )
-add_library(rb::accel ALIAS rb_accel)
-target_include_directories(rb_accel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rb_accel PUBLIC rb_options TBB::tbb PRIVATE embree rb_cgal)
+target_link_libraries(rb_accel PUBLIC rb_core TBB::tbb PRIVATE embree rb_cgal)
 
 add_library(rb_cgal STATIC cgal_aabb.cpp)
-target_include_directories(rb_cgal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rb_cgal PUBLIC rb_options PRIVATE CGAL::CGAL)
+target_link_libraries(rb_cgal PUBLIC rb_core PRIVATE CGAL::CGAL)

@@ -1,5 +1,11 @@
-# Google Benchmark micro-benchmarks (bench_micro) and the zero-cost check for the traversal
-# counters (bench_counters, built twice: once as is and once with the counting statements
-# stripped from the BVH's source).
+# Google Benchmark micro-benchmarks (bench_micro), and the zero-cost check for the traversal
+# counters: bench_counters built twice from the same sources, once with the counting statements
+# stripped from the BVH (RB_STRIP_COUNTERS); bench/zero_cost.py compares them.
 add_executable(bench_micro micro.cpp)
 target_link_libraries(bench_micro PRIVATE rb_harness benchmark::benchmark)
+
+foreach(variant counters counters_stripped)
+  add_executable(bench_${variant} counters.cpp ${RB_BVH_SOURCES})
+  target_link_libraries(bench_${variant} PRIVATE rb_rays rb_scenes benchmark::benchmark)
+endforeach()
+target_compile_definitions(bench_counters_stripped PRIVATE RB_STRIP_COUNTERS)

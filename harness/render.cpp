@@ -9,8 +9,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include "camera.h"
 #include "image.h"
+#include "ray_generators.h"
 #include "registry.h"
 #include "scene_registry.h"
 #include "trace.h"
@@ -60,10 +60,7 @@ int render(const RenderOptions& o) {
     accel.accel->build({scene, budget, threads});
     const auto t1 = std::chrono::steady_clock::now();
 
-    const PinholeCamera camera(*scene.camera, o.width, o.height);
-    std::vector<Ray> rays;
-    for (int y = 0; y < o.height; ++y)
-        for (int x = 0; x < o.width; ++x) rays.push_back(camera.ray(x, y));
+    const std::vector<Ray> rays = camera_rays(*scene.camera, o.width, o.height);
     double trace_ms = 0;
     const Answers answers = trace_timed(*accel.accel, rays, Query::Closest, threads, trace_ms);
 

@@ -1,12 +1,11 @@
 #include "workloads.h"
 
 #include <filesystem>
-#include <numbers>
 #include <thread>
 
-#include "camera.h"
 #include "core/random.h"
 #include "ray_file.h"
+#include "ray_generators.h"
 #include "registry.h"
 
 namespace rb {
@@ -22,96 +21,17 @@ ParamSchema image_schema() {
 }
 
 std::vector<Ray> primary_rays(const Scene& scene, const Params& p) {
-    const int w = int(p.get_int("width")), h = int(p.get_int("height"));
-    const PinholeCamera camera(*scene.camera, w, h);
-    std::vector<Ray> rays;
-    rays.reserve(size_t(w) * size_t(h));
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) rays.push_back(camera.ray(x, y));
-    return rays;
+    return camera_rays(*scene.camera, int(p.get_int("width")), int(p.get_int("height")));
 }
 
-struct SurfacePoint {
-    Vec3f position, normal;  ///< normal on the side the primary ray came from
-    float time;
-};
-
-// The primary hits, found with the reference BVH.
+// The primary hits, found with the reference BVH (bit-identical to brute force).
 std::vector<SurfacePoint> primary_hits(const Scene& scene, const Params& p) {
     const std::vector<Ray> rays = primary_rays(scene, p);
     CreatedAccelerator bvh = create_accelerator("bvh");
     MemoryBudget budget;
     const int threads = int(std::max(1u, std::thread::hardware_concurrency()));
     bvh.accel->build({scene, budget, threads});
-    const Answers answers = trace(*bvh.accel, rays, Query::Closest, threads);
-    std::vector<SurfacePoint> points;
-    for (size_t i = 0; i < rays.size(); ++i) {
-        const Hit& hit = answers.hits[i];
-        if (!hit.hit()) continue;
-        const Ray& r = rays[i];
-        Vec3f n = scene.normal(hit, r.time);
-        if (dot(n, r.dir) > 0.0f) n = -n;
-        points.push_back({r.org + r.dir * hit.t, n, r.time});
-    }
-    return points;
-}
-
-std::vector<Ray> shadow_rays(const Scene& scene, const Params& p) {
-    const size_t light = size_t(p.get_int("light"));
-    if (light >= scene.lights.size())
-        throw InputError("workload 'shadow': scene has " + std::to_string(scene.lights.size()) +
-                         " lights, light=" + std::to_string(light) + " does not exist");
-    const Vec3f target = scene.lights[light].position;
-    std::vector<Ray> rays;
-    for (const SurfacePoint& s : primary_hits(scene, p)) {
-        Ray r;
-        r.org = s.position + s.normal * surface_offset(s.position);
-        const Vec3f to_light = target - r.org;
-        r.tmax = length(to_light);
-        if (!(r.tmax > 0.0f)) continue;
-        r.dir = to_light / r.tmax;
-        r.time = s.time;
-        rays.push_back(r);
-    }
-    return rays;
-}
-
-std::vector<Ray> diffuse_rays(const Scene& scene, const Params& p, uint64_t seed) {
-    std::vector<Ray> rays;
-    const std::vector<SurfacePoint> points = primary_hits(scene, p);
-    for (size_t i = 0; i < points.size(); ++i) {
-        const SurfacePoint& s = points[i];
-        ItemRandom rng(seed, i);
-        // Cosine-weighted hemisphere (Malley's method: uniform disk, projected up).
-        const float phi = 2.0f * std::numbers::pi_v<float> * rng.next();
-        const float r2 = rng.next();
-        const float r = std::sqrt(r2);
-        Vec3f t, b;
-        orthonormal_basis(s.normal, t, b);
-        Ray ray;
-        ray.org = s.position + s.normal * surface_offset(s.position);
-        ray.dir = normalize(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) +
-                            s.normal * std::sqrt(std::max(0.0f, 1.0f - r2)));
-        ray.time = s.time;
-        rays.push_back(ray);
-    }
-    return rays;
-}
-
-std::vector<Ray> random_rays(const Scene& scene, const Params& p, uint64_t seed) {
-    const size_t n = size_t(p.get_int("n"));
-    const Bounds3f box = scene.bounds().empty() ? Bounds3f({0, 0, 0}, {1, 1, 1}) : scene.bounds();
-    std::vector<Ray> rays(n);
-    for (size_t i = 0; i < n; ++i) {
-        ItemRandom rng(seed, i);
-        Ray& r = rays[i];
-        r.org = box.lo + box.extent() * Vec3f(rng.next(), rng.next(), rng.next());
-        const float z = 1.0f - 2.0f * rng.next(), phi = 2.0f * std::numbers::pi_v<float> * rng.next();
-        const float s = std::sqrt(std::max(0.0f, 1.0f - z * z));
-        r.dir = {s * std::cos(phi), s * std::sin(phi), z};
-        r.time = scene.has_motion() ? rng.next() : 0.0f;
-    }
-    return rays;
+    return surface_points(scene, rays, *bvh.accel, threads);
 }
 
 const WorkloadInfo& find_workload(const std::string& name) {
@@ -123,11 +43,6 @@ const WorkloadInfo& find_workload(const std::string& name) {
 }
 
 }  // namespace
-
-float surface_offset(const Vec3f& p) {
-    const float scale = std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z), 1e-2f});
-    return 1e-4f * scale;
-}
 
 const std::vector<WorkloadInfo>& workload_registry() {
     static const std::vector<WorkloadInfo> table = [] {
@@ -191,10 +106,20 @@ RaySet make_workload(const std::string& text, const Scene& scene, uint64_t seed,
         return set;
     }
     const uint64_t stream = mix64(seed ^ set.hash);
-    if (info.name == "primary") set.rays = primary_rays(scene, params);
-    else if (info.name == "shadow") set.rays = shadow_rays(scene, params);
-    else if (info.name == "diffuse") set.rays = diffuse_rays(scene, params, stream);
-    else set.rays = random_rays(scene, params, stream);
+    if (info.name == "primary") {
+        set.rays = primary_rays(scene, params);
+    } else if (info.name == "shadow") {
+        const size_t light = size_t(params.get_int("light"));
+        if (light >= scene.lights.size())
+            throw InputError("workload 'shadow': the scene has " + std::to_string(scene.lights.size()) +
+                             " lights; light=" + std::to_string(light) + " does not exist");
+        set.rays = shadow_rays(primary_hits(scene, params), scene.lights[light].position);
+    } else if (info.name == "diffuse") {
+        set.rays = diffuse_rays(primary_hits(scene, params), stream);
+    } else {
+        const Bounds3f box = scene.bounds().empty() ? Bounds3f({0, 0, 0}, {1, 1, 1}) : scene.bounds();
+        set.rays = random_rays(box, size_t(params.get_int("n")), scene.has_motion(), stream);
+    }
     if (!cached.empty()) {
         std::filesystem::create_directories(cache_dir);
         write_rays_binary(cached, set.rays);

@@ -45,8 +45,4 @@ void check_workload_spec(const std::string& spec);
 RaySet make_workload(const std::string& spec, const Scene& scene, uint64_t seed,
                      const std::string& cache_dir);
 
-/// The offset along the normal that lifts a secondary ray's origin off the surface it starts
-/// on: relative to the magnitude of the coordinates, where float spacing grows.
-float surface_offset(const Vec3f& p);
-
 }  // namespace rb

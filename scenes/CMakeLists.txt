@@ -11,4 +11,4 @@ add_library(rb_scenes STATIC
   mesh_file.cpp
 )
 target_include_directories(rb_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rb_scenes PUBLIC rb_accel PRIVATE OpenMeshCore)
+target_link_libraries(rb_scenes PUBLIC rb_core PRIVATE OpenMeshCore)

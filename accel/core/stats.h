@@ -39,7 +39,7 @@ struct TraversalCounters {
 }  // namespace rb
 
 #ifdef RB_STRIP_COUNTERS
-#define RB_COUNT(stats, field, n) ((void)0)
+#define RB_COUNT(stats, field, n) ((void)(stats))
 #else
 #define RB_COUNT(stats, field, n)                                            \
     do {                                                                     \
