@@ -90,7 +90,13 @@ bool EmbreeAccel::monitor(void* user, ssize_t bytes, bool /*post*/) {
 
 void EmbreeAccel::build(const BuildContext& ctx) {
     const Scene& s = ctx.scene;
+    // The budget belongs to this build: the monitor charges it only until build() returns, and
+    // later releases (when Embree frees the scene) no longer reach it.
     budget_ = &ctx.budget;
+    struct Detach {
+        EmbreeAccel* self;
+        ~Detach() { self->budget_ = nullptr; }
+    } detach{this};
     const std::string config = "threads=" + std::to_string(std::max(1, ctx.threads));
     handles_->device = rtcNewDevice(config.c_str());
     if (!handles_->device) throw std::runtime_error("rtcNewDevice failed");

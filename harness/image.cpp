@@ -24,8 +24,8 @@ void Image::fill_rect(int x0, int y0, int x1, int y1, const Vec3f& c) {
 }
 
 void Image::text(int x, int y, const std::string& s, const Vec3f& c, int scale) {
-    // stb_easy_font emits axis-aligned quads (4 vertices of 16 bytes each).
-    std::vector<char> buffer(s.size() * 270 + 64);
+    // stb_easy_font emits axis-aligned quads of 4 vertices of 16 bytes, up to ~16 per glyph.
+    std::vector<char> buffer(s.size() * 16 * 64 + 64);
     std::string copy = s;
     unsigned char color[4] = {255, 255, 255, 255};
     const int quads = stb_easy_font_print(0, 0, copy.data(), color, buffer.data(), int(buffer.size()));

@@ -95,18 +95,24 @@ int verify(const std::string& scene_spec, const std::string& accel_spec, size_t 
     const auto reports = verify_against_brute(*accel.accel, scene, adversarial_rays(scene, per_group, seed), exact, threads);
 
     std::printf("%s on %s (%u primitives), %s comparison with brute force\n", accel_spec.c_str(), loaded.name.c_str(),
-                scene.num_primitives(), exact ? "bit-exact" : "tolerance");
+                scene.num_primitives(), exact ? "bit-exact" : "t-tolerance");
     std::printf("%-16s %8s %10s %10s %12s %10s\n", "rays", "count", "closest", "any", "any!=closest", "within-tol");
-    size_t total = 0, bad = 0;
+    size_t checked = 0, bad = 0;
     for (const GroupReport& r : reports) {
-        std::printf("%-16s %8zu %10zu %10zu %12zu %10zu\n", r.name.c_str(), r.rays, r.closest_mismatches,
-                    r.any_mismatches, r.inconsistent, r.within_tolerance);
-        total += r.rays;
-        bad += r.closest_mismatches + r.any_mismatches + (exact ? r.inconsistent : 0);
+        std::printf("%-16s %8zu %10zu %10zu %12zu %10zu%s\n", r.name.c_str(), r.rays, r.closest_mismatches,
+                    r.any_mismatches, r.inconsistent, r.within_tolerance,
+                    !exact && r.adversarial ? "  (reported, not judged)" : "");
+        if (exact || !r.adversarial) {
+            checked += r.rays;
+            bad += r.closest_mismatches + r.any_mismatches + (exact ? r.inconsistent : 0);
+        }
     }
-    const double rate = total ? double(bad) / double(total) : 0.0;
+    // Ours must agree on every ray. External engines compute their own intersections: on
+    // ordinary rays they may disagree on at most --external-rate of them; on adversarial rays
+    // (edges, vertices, in-plane, interval ends) their rates are shown above.
+    const double rate = checked ? double(bad) / double(checked) : 0.0;
     const bool pass = exact ? bad == 0 : rate <= external_rate;
-    std::printf("%s: %zu mismatches on %zu rays (rate %.2e%s)\n", pass ? "PASS" : "FAIL", bad, total, rate,
+    std::printf("%s: %zu mismatches on %zu judged rays (rate %.2e%s)\n", pass ? "PASS" : "FAIL", bad, checked, rate,
                 exact ? "" : (", allowed " + std::to_string(external_rate)).c_str());
     return pass ? 0 : 1;
 }

@@ -28,9 +28,9 @@ void write_heatmap(const std::vector<double>& values, int w, int h, const std::s
         for (int x = 0; x < w; ++x) img.set(x, y, colormap(float(values[size_t(y) * w + x] / top)));
 
     // Colour bar: a vertical gradient with the scale's ends and middle labelled.
-    const int bar_x = w + 20, bar_w = 24, bar_top = 40, bar_bottom = h - 20;
+    const int bar_x = w + 20, bar_w = 24, bar_top = 56, bar_bottom = h - 20;
     img.text(w + 10, 10, what, Vec3f(0.0f), 2);
-    img.text(w + 10, 24, "per pixel", Vec3f(0.0f), 1);
+    img.text(w + 10, 28, "per pixel", Vec3f(0.0f), 2);
     for (int y = bar_top; y < bar_bottom; ++y)
         img.fill_rect(bar_x, y, bar_x + bar_w, y + 1, colormap(float(bar_bottom - 1 - y) / float(bar_bottom - 1 - bar_top)));
     for (int k = 0; k <= 4; ++k) {

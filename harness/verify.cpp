@@ -66,7 +66,8 @@ public:
     std::vector<RayGroup> make(size_t count) const {
         std::vector<RayGroup> groups;
         auto group = [&](const char* name, auto&& fill) {
-            RayGroup g{name, {}};
+            const std::string n = name;
+            RayGroup g{n, {}, n != "random" && n != "from-outside" && n != "invalid"};
             for (size_t i = 0; i < count; ++i) {
                 ItemRandom r = rng(groups.size() + 1, i);
                 Ray ray;
@@ -180,6 +181,7 @@ std::vector<GroupReport> verify_against_brute(const Accelerator& accel, const Sc
     for (const RayGroup& g : groups) {
         GroupReport rep;
         rep.name = g.name;
+        rep.adversarial = g.adversarial;
         rep.rays = g.rays.size();
         const Answers ref = trace(brute, g.rays, Query::Closest, threads);
         const Answers ref_any = trace(brute, g.rays, Query::Any, threads);

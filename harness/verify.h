@@ -14,6 +14,9 @@ namespace rb {
 struct RayGroup {
     std::string name;
     std::vector<Ray> rays;
+    /// Rays built to hit edges, vertices, planes and interval ends, where engines with other
+    /// intersection code legitimately answer differently (as opposed to ordinary rays).
+    bool adversarial = true;
 };
 
 /// About `per_group` rays in each adversarial group, deterministic in `seed`.
@@ -21,6 +24,7 @@ std::vector<RayGroup> adversarial_rays(const Scene& scene, size_t per_group, uin
 
 struct GroupReport {
     std::string name;
+    bool adversarial = true;
     size_t rays = 0;
     size_t closest_mismatches = 0;  ///< closest hit differs from brute force
     size_t any_mismatches = 0;      ///< any hit differs from brute force

@@ -108,7 +108,7 @@ TEST_P(Conformance, AgreesWithBruteForce) {
                               << ", got t=" << closest.hits[i].t << " prim=" << closest.hits[i].prim;
             }
         }
-        const bool ordinary = group.name == "random" || group.name == "from-outside" || group.name == "invalid";
+        const bool ordinary = !group.adversarial;
         if (exact) {
             EXPECT_EQ(closest_bad, 0u) << group.name;
             EXPECT_EQ(any_bad, 0u) << group.name;
