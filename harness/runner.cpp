@@ -74,6 +74,26 @@ struct Reference {
     Answers embree;                       ///< on all rays; empty if Embree failed
 };
 
+/// One accelerator built for the current scene, or why it could not be.
+struct Built {
+    CreatedAccelerator accel;
+    std::string spec;
+    double build_ms = 0;
+    std::string status = "ok", message;
+};
+
+/// One scene x accelerator x workload job while it runs.
+struct Job {
+    Built* built = nullptr;
+    ResultRow base;
+    bool active = true;            ///< still tracing; false once it has a final status
+    std::vector<uint32_t> chosen;  ///< the sampled rays' indices when a full pass is too slow
+    std::vector<Ray> sampled;
+    std::span<const Ray> traced;   ///< all rays, or `sampled`
+    std::vector<double> times;     ///< ms per timed repetition
+    Answers answers;               ///< of the last timed repetition
+};
+
 struct SceneEntry {
     std::string spec;
     LoadedScene loaded;
@@ -89,8 +109,10 @@ public:
 private:
     void log(const std::string& s) const { std::fprintf(stderr, "%s\n", s.c_str()); }
     Reference& reference(const SceneEntry& scene, size_t workload);
-    std::vector<ResultRow> job(const SceneEntry& scene, const CreatedAccelerator& accel,
-                               double build_ms, size_t workload, ResultRow base);
+    void prepare(Job& job, const Reference& ref);
+    void timed_pass(Job& job, const Reference& ref);
+    std::vector<ResultRow> finish(Job& job, const Reference& ref);
+    void report(const std::vector<ResultRow>& rows, const std::string& accel_spec);
     ResultRow base_row(const SceneEntry& scene, const CreatedAccelerator& accel, size_t workload);
     void write_manifest(const std::string& status, double seconds) const;
     void summary() const;
@@ -150,14 +172,13 @@ Reference& Runner::reference(const SceneEntry& scene, size_t w) {
     return ref;
 }
 
-std::vector<ResultRow> Runner::job(const SceneEntry& scene, const CreatedAccelerator& accel,
-                                   double build_ms, size_t w, ResultRow base) {
-    const Reference& ref = reference(scene, w);
-    const Accelerator& a = *accel.accel;
+void Runner::prepare(Job& job, const Reference& ref) {
+    const Accelerator& a = *job.built->accel.accel;
     const uint32_t caps = a.capabilities();
+    ResultRow& base = job.base;
     base.workload_params = ref.set.params;
     base.query = query_name(ref.set.query);
-    base.build_ms = build_ms;
+    base.build_ms = job.built->build_ms;
     base.memory_bytes = a.memory_bytes();
     for (const auto& [key, value] : a.structure_stats()) {
         char buf[64];
@@ -172,13 +193,13 @@ std::vector<ResultRow> Runner::job(const SceneEntry& scene, const CreatedAcceler
     if (!(caps & (wants_any ? kAnyHit : kClosestHit))) {
         base.status = "unsupported";
         base.message = std::string(wants_any ? "any-hit" : "closest-hit") + " queries not supported";
-        return {base};
+        job.active = false;
+        return;
     }
 
     // Slow passes trace a prefix of the sample order, which contains the check sample when
     // it is at least as long; the probe that decides this doubles as the warm-up for them.
     const size_t n = ref.set.rays.size();
-    std::vector<uint32_t> chosen;
     bool warmed = false;
     if (n > 0) {
         const std::vector<uint32_t> probe = sorted_prefix(ref.order, std::min<size_t>(n, 256));
@@ -187,29 +208,33 @@ std::vector<ResultRow> Runner::job(const SceneEntry& scene, const CreatedAcceler
         const double full_s = probe_ms / 1000.0 * double(n) / double(probe.size());
         if (full_s > opt_.max_pass_seconds) {
             const size_t k = size_t(double(n) * opt_.max_pass_seconds / full_s);
-            chosen = sorted_prefix(ref.order, std::max<size_t>(k, probe.size()));
-            base.message = "traced a sample of " + std::to_string(chosen.size()) + " rays: a full pass would take " +
-                           std::to_string(int(full_s)) + " s";
+            job.chosen = sorted_prefix(ref.order, std::max<size_t>(k, probe.size()));
+            job.sampled = select(ref.set.rays, job.chosen);
+            base.message = "traced a sample of " + std::to_string(job.chosen.size()) +
+                           " rays: a full pass would take " + std::to_string(int(full_s)) + " s";
         }
         warmed = full_s > 1.0;
     }
-    const bool subset = !chosen.empty();
-    const std::vector<Ray> rays = subset ? select(ref.set.rays, chosen) : std::vector<Ray>();
-    const std::span<const Ray> traced = subset ? std::span<const Ray>(rays) : std::span<const Ray>(ref.set.rays);
-    auto original_index = [&](size_t i) { return subset ? chosen[i] : uint32_t(i); };
-    base.rays = traced.size();
+    job.traced = job.chosen.empty() ? std::span<const Ray>(ref.set.rays) : std::span<const Ray>(job.sampled);
+    base.rays = job.traced.size();
+    if (!warmed) trace(a, job.traced, ref.set.query, threads_);
+}
 
-    if (!warmed) trace(a, traced, ref.set.query, threads_);
-    std::vector<double> times;
-    Answers answers;
-    for (int rep = 0; rep < opt_.reps; ++rep) {
-        double ms = 0;
-        answers = trace_timed(a, traced, ref.set.query, threads_, ms);
-        times.push_back(ms);
-    }
+void Runner::timed_pass(Job& job, const Reference& ref) {
+    double ms = 0;
+    job.answers = trace_timed(*job.built->accel.accel, job.traced, ref.set.query, threads_, ms);
+    job.times.push_back(ms);
+}
+
+std::vector<ResultRow> Runner::finish(Job& job, const Reference& ref) {
+    const CreatedAccelerator& accel = job.built->accel;
+    const Accelerator& a = *accel.accel;
+    const uint32_t caps = a.capabilities();
+    ResultRow& base = job.base;
+    const Answers& answers = job.answers;
     if (caps & kCounters) {
         TraversalCounters c;
-        const Answers counted = trace(a, traced, ref.set.query, threads_, &c);
+        const Answers counted = trace(a, job.traced, ref.set.query, threads_, &c);
         base.node_visits = c.node_visits;
         base.leaf_visits = c.leaf_visits;
         base.prim_tests = c.prim_tests;
@@ -224,11 +249,11 @@ std::vector<ResultRow> Runner::job(const SceneEntry& scene, const CreatedAcceler
     base.checksum = hex64(answers.checksum());
 
     // Check against brute force on the sampled rays this job traced.
-    std::vector<uint32_t> positions;  // positions in `traced` of the checked rays
-    std::vector<uint32_t> ref_positions;
+    auto original_index = [&](size_t i) { return job.chosen.empty() ? uint32_t(i) : job.chosen[i]; };
+    std::vector<uint32_t> positions, ref_positions;  // in the traced rays, in the check sample
     for (size_t k = 0, i = 0; k < ref.check_indices.size(); ++k) {
-        while (i < traced.size() && original_index(i) < ref.check_indices[k]) ++i;
-        if (i < traced.size() && original_index(i) == ref.check_indices[k]) {
+        while (i < job.traced.size() && original_index(i) < ref.check_indices[k]) ++i;
+        if (i < job.traced.size() && original_index(i) == ref.check_indices[k]) {
             positions.push_back(uint32_t(i));
             ref_positions.push_back(uint32_t(k));
         }
@@ -236,9 +261,9 @@ std::vector<ResultRow> Runner::job(const SceneEntry& scene, const CreatedAcceler
     const bool exact = caps & kSharedTests;
     base.check_rays = positions.size();
     base.mismatches = count_mismatches(gather(ref.brute, ref_positions), gather(answers, positions), exact);
-    if (ref.embree.size() == n && accel.name != "embree") {
-        std::vector<uint32_t> all(traced.size());
-        for (size_t i = 0; i < traced.size(); ++i) all[i] = original_index(i);
+    if (ref.embree.size() == ref.set.rays.size() && accel.name != "embree") {
+        std::vector<uint32_t> all(job.traced.size());
+        for (size_t i = 0; i < job.traced.size(); ++i) all[i] = original_index(i);
         base.embree_disagreements = count_mismatches(gather(ref.embree, all), answers, false);
     }
     if (*base.mismatches > 0 && base.status == "ok") {
@@ -254,17 +279,37 @@ std::vector<ResultRow> Runner::job(const SceneEntry& scene, const CreatedAcceler
     }
 
     std::vector<ResultRow> rows;
-    for (int rep = 0; rep < opt_.reps; ++rep) {
+    for (size_t rep = 0; rep < job.times.size(); ++rep) {
         ResultRow r = base;
-        r.rep = rep;
-        r.trace_ms = times[size_t(rep)];
+        r.rep = int(rep);
+        r.trace_ms = job.times[rep];
         r.mrays_per_s = r.trace_ms > 0 ? double(r.rays) / (r.trace_ms * 1000.0) : 0.0;
         rows.push_back(r);
     }
     return rows;
 }
 
+void Runner::report(const std::vector<ResultRow>& rows, const std::string& accel_spec) {
+    jobs_.push_back(rows);
+    ++jobs_done_;
+    const ResultRow& r = rows[0];
+    std::vector<double> v;
+    for (const ResultRow& x : rows) v.push_back(x.mrays_per_s);
+    char line[256];
+    std::snprintf(line, sizeof line, "[%zu/%zu] %s | %s | %s: %s", jobs_done_, jobs_total_, r.scene.c_str(),
+                  accel_spec.c_str(), r.workload.c_str(), r.status.c_str());
+    std::string msg = line;
+    if (r.status == "ok" || r.status == "mismatch") {
+        std::snprintf(line, sizeof line, ", %.3f Mrays/s, build %.1f ms, %llu mismatches", median(v), r.build_ms,
+                      static_cast<unsigned long long>(r.mismatches.value_or(0)));
+        msg += line;
+    }
+    if (!r.message.empty()) msg += " (" + r.message + ")";
+    log(msg);
+}
+
 void Runner::write_manifest(const std::string& status, double seconds) const {
+
     nlohmann::json m = environment();
     m["schema_version"] = 1;
     m["status"] = status;
@@ -372,66 +417,71 @@ bool Runner::run_jobs(ResultsWriter& writer) {
     for (const SceneEntry& scene : scenes_) {
         refs_.clear();
         const Scene& s = scene.loaded.scene;
-        for (const std::string& accel_spec : opt_.accels) {
-            CreatedAccelerator accel = create_accelerator(accel_spec);
-            const uint32_t caps = accel.accel->capabilities();
-            std::string unsupported;
-            if (!s.spheres.empty() && !(caps & kSpheres)) unsupported = "scenes with spheres not supported";
-            if (s.has_motion() && !(caps & kMotion)) unsupported = "moving primitives not supported";
-
-            std::string failed_status, failure;
-            double build_ms = 0;
-            if (unsupported.empty()) {
-                MemoryBudget budget(opt_.memory_budget);
-                const auto b = Clock::now();
-                try {
-                    accel.accel->build({s, budget, threads_});
-                } catch (const OverBudget& e) {
-                    failed_status = "over_budget", failure = e.what();
-                } catch (const std::exception& e) {
-                    failed_status = "error", failure = std::string("build failed: ") + e.what();
-                }
-                build_ms = ms_since(b);
+        // Every accelerator is built first, so that the timed repetitions of one workload can
+        // be interleaved across them: a burst of machine noise then slows all of them, not
+        // one, and their ratios (what comparisons and the CI gate use) stay fair.
+        std::vector<Built> built;
+        for (const std::string& spec : opt_.accels) {
+            Built& b = built.emplace_back();
+            b.accel = create_accelerator(spec);
+            b.spec = spec;
+            const uint32_t caps = b.accel.accel->capabilities();
+            if (!s.spheres.empty() && !(caps & kSpheres)) b.status = "unsupported", b.message = "scenes with spheres not supported";
+            if (s.has_motion() && !(caps & kMotion)) b.status = "unsupported", b.message = "moving primitives not supported";
+            if (b.status != "ok") continue;
+            log("  building " + spec + "...");
+            MemoryBudget budget(opt_.memory_budget);
+            const auto start = Clock::now();
+            try {
+                b.accel.accel->build({s, budget, threads_});
+            } catch (const OverBudget& e) {
+                b.status = "over_budget", b.message = e.what();
+            } catch (const std::exception& e) {
+                b.status = "error", b.message = std::string("build failed: ") + e.what();
             }
-            for (size_t w = 0; w < opt_.workloads.size(); ++w) {
-                ResultRow base = base_row(scene, accel, w);
+            b.build_ms = ms_since(start);
+        }
+
+        for (size_t w = 0; w < opt_.workloads.size(); ++w) {
+            const Reference& ref = reference(scene, w);
+            std::vector<Job> jobs;
+            jobs.reserve(built.size());  // `traced` may point into a job's own `sampled`
+            // A job that throws (an accelerator's bug or exhaustion) becomes a row with its
+            // status; the others go on. Bad input is the exception: it ends the run.
+            auto guarded = [&](Job& job, auto&& step) {
+                if (!job.active) return;
+                try {
+                    step();
+                } catch (const InputError&) {
+                    throw;
+                } catch (const OverBudget& e) {
+                    job.base.status = "over_budget", job.base.message = e.what(), job.active = false;
+                } catch (const std::exception& e) {
+                    job.base.status = "error", job.base.message = e.what(), job.active = false;
+                }
+            };
+            for (Built& b : built) {
+                Job& job = jobs.emplace_back();
+                job.built = &b;
+                job.base = base_row(scene, b.accel, w);
+                if (b.status != "ok") {
+                    job.base.status = b.status, job.base.message = b.message, job.base.build_ms = b.build_ms;
+                    job.active = false;
+                }
+                guarded(job, [&] { prepare(job, ref); });
+            }
+            for (int rep = 0; rep < opt_.reps; ++rep)
+                for (size_t k = 0; k < jobs.size(); ++k) {
+                    Job& job = jobs[(k + size_t(rep)) % jobs.size()];
+                    guarded(job, [&] { timed_pass(job, ref); });
+                }
+            for (Job& job : jobs) {
                 std::vector<ResultRow> rows;
-                if (!unsupported.empty() || !failed_status.empty()) {
-                    base.status = unsupported.empty() ? failed_status : "unsupported";
-                    base.message = unsupported.empty() ? failure : unsupported;
-                    base.build_ms = build_ms;
-                    rows = {base};
-                } else {
-                    try {
-                        rows = job(scene, accel, build_ms, w, base);
-                    } catch (const InputError&) {
-                        throw;
-                    } catch (const OverBudget& e) {
-                        base.status = "over_budget", base.message = e.what();
-                        rows = {base};
-                    } catch (const std::exception& e) {
-                        base.status = "error", base.message = e.what();
-                        rows = {base};
-                    }
-                }
+                guarded(job, [&] { rows = finish(job, ref); });
+                if (rows.empty()) rows = {job.base};
                 writer.append(rows);
-                jobs_.push_back(rows);
                 failures |= rows[0].status == "error" || rows[0].status == "mismatch";
-                ++jobs_done_;
-                const ResultRow& r = rows[0];
-                char line[256];
-                std::vector<double> v;
-                for (const ResultRow& x : rows) v.push_back(x.mrays_per_s);
-                std::snprintf(line, sizeof line, "[%zu/%zu] %s | %s | %s: %s", jobs_done_, jobs_total_,
-                              r.scene.c_str(), accel_spec.c_str(), r.workload.c_str(), r.status.c_str());
-                std::string msg = line;
-                if (r.status == "ok" || r.status == "mismatch") {
-                    std::snprintf(line, sizeof line, ", %.3f Mrays/s, build %.1f ms, %llu mismatches", median(v),
-                                  r.build_ms, static_cast<unsigned long long>(r.mismatches.value_or(0)));
-                    msg += line;
-                }
-                if (!r.message.empty()) msg += " (" + r.message + ")";
-                log(msg);
+                report(rows, job.built->spec);
             }
         }
     }
