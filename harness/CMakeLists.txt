@@ -13,6 +13,7 @@ add_library(rb_harness STATIC
   verify.cpp
   render.cpp
   image.cpp
+  scene_tools.cpp
 )
 target_include_directories(rb_harness PUBLIC ${CMAKE_BINARY_DIR}/generated PRIVATE ${RB_STB_INCLUDE_DIR})
 target_link_libraries(rb_harness PUBLIC rb_rays rb_accel rb_scenes nlohmann_json::nlohmann_json

@@ -14,7 +14,9 @@
 #include "registry.h"
 #include "render.h"
 #include "runner.h"
+#include "scene_export.h"
 #include "scene_registry.h"
+#include "scene_tools.h"
 #include "verify.h"
 #include "workloads.h"
 
@@ -55,7 +57,9 @@ void list(bool json) {
                                            {"capabilities", caps_text(a.create(Params(a.schema, "", a.name))->capabilities())},
                                            {"params", params(a.schema)}});
         for (const SceneGenerator& s : scene_generators())
-            out["scenes"].push_back({{"name", s.name}, {"summary", s.summary}, {"params", params(s.schema)}});
+            out["scenes"].push_back(
+                {{"name", s.name}, {"category", s.category}, {"summary", s.summary}, {"params", params(s.schema)}});
+        out["scene_files"] = scene_files();
         for (const WorkloadInfo& w : workload_registry())
             out["workloads"].push_back({{"name", w.name}, {"summary", w.summary}, {"query", query_name(w.query)},
                                         {"params", params(w.schema)}});
@@ -69,11 +73,17 @@ void list(bool json) {
                     a.reference.c_str());
         std::printf("%s", describe(a.schema, "      ").c_str());
     }
-    std::printf("\nScenes (--scene NAME:key=value,... or a mesh file: .obj .ply .off .stl):\n");
-    for (const SceneGenerator& s : scene_generators()) {
-        std::printf("  %-15s %s\n", s.name.c_str(), s.summary.c_str());
-        std::printf("%s", describe(s.schema, "      ").c_str());
+    for (const char* category : {"built-in", "SPD", "stress"}) {
+        std::printf("\nScenes, %s (--scene NAME:key=value,...):\n", category);
+        for (const SceneGenerator& s : scene_generators()) {
+            if (s.category != category) continue;
+            std::printf("  %-15s %s\n", s.name.c_str(), s.summary.c_str());
+            std::printf("%s", describe(s.schema, "      ").c_str());
+        }
     }
+    std::printf("\nScene files shipped in scenes/ (--scene NAME):\n ");
+    for (const std::string& f : scene_files()) std::printf(" %s", f.c_str());
+    std::printf("\n\nOr any file: meshes (.obj .ply .off .stl, through OpenMesh), NFF (.nff), scene files (.yaml)\n");
     std::printf("\nWorkloads (--workload NAME:key=value,...):\n");
     for (const WorkloadInfo& w : workload_registry()) {
         std::printf("  %-9s %s (%s hit)\n", w.name.c_str(), w.summary.c_str(), query_name(w.query));
@@ -171,6 +181,18 @@ int main(int argc, char** argv) {
     verify_cmd->add_option("--external-rate", external_rate,
                            "external engines (Embree, CGAL) may disagree on this fraction of rays")->capture_default_str();
 
+    std::string info_spec;
+    bool info_json = false;
+    auto* info_cmd = app.add_subcommand("scene-info", "counts, bounds, areas, hash, camera and lights of a scene");
+    info_cmd->add_option("scene", info_spec, "scene spec")->required();
+    info_cmd->add_flag("--json", info_json, "as JSON");
+
+    std::string export_spec, export_format, export_out;
+    auto* export_cmd = app.add_subcommand("scene-export", "write a scene as OBJ, PLY or NFF for other tools");
+    export_cmd->add_option("scene", export_spec, "scene spec")->required();
+    export_cmd->add_option("out", export_out, "output file")->required();
+    export_cmd->add_option("--format", export_format, "obj, ply or nff")->required()->check(CLI::IsMember({"obj", "ply", "nff"}));
+
     bool list_json = false;
     auto* list_cmd = app.add_subcommand("list", "list accelerators, scenes and workloads with their parameters");
     list_cmd->add_flag("--json", list_json, "as JSON");
@@ -201,6 +223,20 @@ int main(int argc, char** argv) {
             return verify(verify_scene, verify_accel, per_group, verify_seed,
                           verify_threads > 0 ? verify_threads : int(std::max(1u, std::thread::hardware_concurrency())),
                           external_rate);
+        if (*info_cmd) {
+            const nlohmann::json info = scene_info(load_scene(info_spec).scene, info_spec);
+            if (info_json) std::cout << info.dump(2) << "\n";
+            else std::cout << format_scene_info(info);
+            return 0;
+        }
+        if (*export_cmd) {
+            const Scene scene = load_scene(export_spec).scene;
+            const size_t tessellated = export_scene(scene, export_format, export_out);
+            std::printf("%s: %u triangles%s\n", export_out.c_str(), scene.num_triangles(),
+                        tessellated ? (", and " + std::to_string(tessellated) + " spheres as triangle meshes").c_str() : "");
+            if (scene.has_motion()) std::printf("note: moving primitives were written at time 0\n");
+            return 0;
+        }
         if (*list_cmd) {
             list(list_json);
             return 0;

@@ -47,7 +47,7 @@ const WorkloadInfo& find_workload(const std::string& name) {
 const std::vector<WorkloadInfo>& workload_registry() {
     static const std::vector<WorkloadInfo> table = [] {
         ParamSchema shadow = image_schema();
-        shadow.push_back({"light", ParamType::Int, "0", "index of the scene's point light", {}, 0, 1e6});
+        shadow.push_back({"light", ParamType::Int, "0", "the light: point lights first, then area lights (their centres)", {}, 0, 1e6});
         return std::vector<WorkloadInfo>{
             {"primary", "pinhole camera rays through pixel centres", image_schema(), Query::Closest},
             {"shadow", "from each primary hit to a point light (occlusion)", shadow, Query::Any},
@@ -109,11 +109,16 @@ RaySet make_workload(const std::string& text, const Scene& scene, uint64_t seed,
     if (info.name == "primary") {
         set.rays = primary_rays(scene, params);
     } else if (info.name == "shadow") {
+        // Point lights first, then the centres of area lights.
+        std::vector<Vec3f> targets;
+        for (const PointLight& l : scene.lights) targets.push_back(l.position);
+        for (const AreaLight& a : scene.area_lights)
+            targets.push_back(a.shape == AreaLight::Shape::Quad ? a.corner + (a.edge1 + a.edge2) * 0.5f : a.center);
         const size_t light = size_t(params.get_int("light"));
-        if (light >= scene.lights.size())
-            throw InputError("workload 'shadow': the scene has " + std::to_string(scene.lights.size()) +
+        if (light >= targets.size())
+            throw InputError("workload 'shadow': the scene has " + std::to_string(targets.size()) +
                              " lights; light=" + std::to_string(light) + " does not exist");
-        set.rays = shadow_rays(primary_hits(scene, params), scene.lights[light].position);
+        set.rays = shadow_rays(primary_hits(scene, params), targets[light]);
     } else if (info.name == "diffuse") {
         set.rays = diffuse_rays(primary_hits(scene, params), stream);
     } else {

@@ -1,5 +1,6 @@
 // Assembles a Scene while keeping its group hierarchy in pre-order: a group opened with
-// begin_group() owns every primitive added until its end_group().
+// begin_group() owns every primitive added until its end_group(). Primitives take the current
+// material.
 #pragma once
 
 #include <optional>
@@ -7,63 +8,54 @@
 #include <vector>
 
 #include "core/scene.h"
+#include "transform.h"
 
 namespace rb {
 
 class SceneBuilder {
 public:
-    explicit SceneBuilder(std::string name) {
-        scene_.name = name;
-        begin_group(std::move(name));
-    }
+    explicit SceneBuilder(std::string name);
 
-    void begin_group(std::string name) {
-        const int32_t parent = open_.empty() ? -1 : int32_t(open_.back());
-        open_.push_back(uint32_t(scene_.groups.size()));
-        scene_.groups.push_back({std::move(name), parent, scene_.num_triangles(),
-                                 scene_.num_triangles(), uint32_t(scene_.spheres.size()),
-                                 uint32_t(scene_.spheres.size())});
-    }
-    void end_group() {
-        Group& g = scene_.groups[open_.back()];
-        g.tri_end = scene_.num_triangles();
-        g.sphere_end = uint32_t(scene_.spheres.size());
-        open_.pop_back();
-    }
+    void begin_group(std::string name);
+    void end_group();
+
+    uint32_t add_material(const Material& m);
+    void use_material(uint32_t id) { material_ = id; }
 
     /// Adds a vertex, optionally moving to `at_time1` at time 1.
-    uint32_t add_vertex(const Vec3f& p, std::optional<Vec3f> at_time1 = std::nullopt) {
-        if (at_time1 && scene_.positions_t1.empty()) scene_.positions_t1 = scene_.positions;
-        scene_.positions.push_back(p);
-        if (!scene_.positions_t1.empty()) scene_.positions_t1.push_back(at_time1.value_or(p));
-        return uint32_t(scene_.positions.size() - 1);
-    }
-    void add_triangle(uint32_t a, uint32_t b, uint32_t c) { scene_.triangles.push_back({a, b, c}); }
+    uint32_t add_vertex(const Vec3f& p, std::optional<Vec3f> at_time1 = std::nullopt);
+    void add_triangle(uint32_t a, uint32_t b, uint32_t c);
     void add_triangle(const Vec3f& a, const Vec3f& b, const Vec3f& c) {
         add_triangle(add_vertex(a), add_vertex(b), add_vertex(c));
     }
-    void add_sphere(const Vec3f& center, float radius, std::optional<Vec3f> center_t1 = std::nullopt) {
-        if (center_t1 && scene_.sphere_centers_t1.empty()) {
-            for (const Sphere& s : scene_.spheres) scene_.sphere_centers_t1.push_back(s.center);
-        }
-        scene_.spheres.push_back({center, radius});
-        if (!scene_.sphere_centers_t1.empty())
-            scene_.sphere_centers_t1.push_back(center_t1.value_or(center));
-    }
+    /// A planar quad a b c d as two triangles.
+    void add_quad(const Vec3f& a, const Vec3f& b, const Vec3f& c, const Vec3f& d);
+    void add_sphere(const Vec3f& center, float radius, std::optional<Vec3f> center_t1 = std::nullopt);
+
+    /// Copies another scene into the current group: its geometry transformed by `xf`, its
+    /// groups nested below, its materials (or `material` for everything), and with
+    /// `motion` added to every position at time 1. Throws InputError for spheres under a
+    /// transform that is not a similarity.
+    void append(const Scene& src, const Affine& xf, std::optional<uint32_t> material = std::nullopt,
+                std::optional<Vec3f> motion = std::nullopt);
+
+    /// Adds to a count of source primitives (see Scene::source_counts).
+    void count(const std::string& kind, uint64_t n);
 
     uint32_t num_vertices() const { return uint32_t(scene_.positions.size()); }
     Scene& scene() { return scene_; }
 
     /// Closes every open group and validates the scene (Scene::finalize).
-    Scene finish() {
-        while (!open_.empty()) end_group();
-        scene_.finalize();
-        return std::move(scene_);
-    }
+    Scene finish();
 
 private:
+    void append_group(const Scene& src, uint32_t g, const Affine& xf, float scale, std::optional<uint32_t> material,
+                      const std::vector<uint32_t>& material_map, std::optional<Vec3f> motion,
+                      const std::vector<uint32_t>& vertex_map);
+
     Scene scene_;
     std::vector<uint32_t> open_;
+    uint32_t material_ = 0;
 };
 
 }  // namespace rb

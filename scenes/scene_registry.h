@@ -1,5 +1,6 @@
-// Scene specs: built-in generators (`teapot-stadium:teapot_tris=20000,...`) and mesh files
-// (`path/to/mesh.ply`).
+// Scene specs: generators (`teapot-stadium:teapot_tris=20000,...`, `spd-balls:sf=4`, stress
+// scenes), files (meshes .obj .ply .off .stl, NFF, raybench .yaml scene files) and the scene
+// files shipped in scenes/ by name (`cornell-box`).
 #pragma once
 
 #include <functional>
@@ -13,12 +14,16 @@ namespace rb {
 
 struct SceneGenerator {
     std::string name;
+    std::string category;  ///< "built-in", "SPD" (Haines' databases) or "stress"
     std::string summary;
     ParamSchema schema;
     std::function<Scene(const Params&)> create;
 };
 
 const std::vector<SceneGenerator>& scene_generators();
+
+/// The scene files shipped in scenes/ (by name, without extension): `--scene cornell-box`.
+std::vector<std::string> scene_files();
 
 struct LoadedScene {
     Scene scene;

@@ -57,7 +57,7 @@ uint32_t teapot_resolution(uint32_t triangles) {
     return std::max(1u, uint32_t(std::lround(std::sqrt(double(triangles) / (2.0 * 32)))));
 }
 
-void append_teapot(SceneBuilder& builder, uint32_t n, float scale) {
+void append_teapot(SceneBuilder& builder, uint32_t n, float scale, bool drop_degenerate) {
     static const std::vector<Patch> patches = parse_bpt(kTeapotBpt);
     // Newell's part order: 4 rim, 8 body, 4 handle, 4 spout, 8 lid, 4 bottom patches.
     static const std::pair<const char*, int> parts[] = {{"rim", 4},   {"body", 8}, {"handle", 4},
@@ -68,14 +68,24 @@ void append_teapot(SceneBuilder& builder, uint32_t n, float scale) {
         builder.begin_group(part);
         for (int k = 0; k < count && next < patches.size(); ++k, ++next) {
             const uint32_t base = builder.num_vertices();
+            std::vector<Vec3f> grid;
             for (uint32_t i = 0; i <= n; ++i)
-                for (uint32_t j = 0; j <= n; ++j)
-                    builder.add_vertex(evaluate(patches[next], double(i) / n, double(j) / n) * scale);
+                for (uint32_t j = 0; j <= n; ++j) {
+                    grid.push_back(evaluate(patches[next], double(i) / n, double(j) / n) * scale);
+                    builder.add_vertex(grid.back());
+                }
+            // The SPD rule for a cusp triangle: two or more vertices on the z axis.
+            auto degenerate = [&](uint32_t a, uint32_t b, uint32_t c) {
+                int on_axis = 0;
+                for (uint32_t k : {a, b, c})
+                    on_axis += std::fabs(grid[k].x) < 1e-4f * scale && std::fabs(grid[k].y) < 1e-4f * scale;
+                return drop_degenerate && on_axis >= 2;
+            };
             for (uint32_t i = 0; i < n; ++i)
                 for (uint32_t j = 0; j < n; ++j) {
-                    const uint32_t a = base + i * (n + 1) + j, b = a + 1, c = a + n + 1, d = c + 1;
-                    builder.add_triangle(a, c, d);
-                    builder.add_triangle(a, d, b);
+                    const uint32_t a = i * (n + 1) + j, b = a + 1, c = a + n + 1, d = c + 1;
+                    if (!degenerate(a, c, d)) builder.add_triangle(base + a, base + c, base + d);
+                    if (!degenerate(a, d, b)) builder.add_triangle(base + a, base + d, base + b);
                 }
         }
         builder.end_group();

@@ -10,6 +10,7 @@ endfunction()
 
 rb_test(test_core unit)
 rb_test(test_scenes unit)
+rb_test(test_scene_sources unit)
 rb_test(test_input_errors unit)
 rb_test(test_accelerators conformance)
 rb_test(test_harness harness)

@@ -68,7 +68,8 @@ TEST(Scenes, UnknownNamesListWhatExists) {
         load_scene("teapot-stadum");
         FAIL();
     } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("teapot-stadium teapot random"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("teapot-stadium teapot stadium random"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("spd-balls"), std::string::npos) << e.what();
     }
     EXPECT_THROW(load_scene("teapot:triangles=5"), InputError);
 }

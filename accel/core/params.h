@@ -33,6 +33,7 @@ public:
     double get_float(const std::string& key) const;
     bool get_bool(const std::string& key) const;
     const std::string& get(const std::string& key) const;  ///< Choice and Text
+    bool has(const std::string& key) const { return values_.count(key) != 0; }
 
     /// Every key in schema order, defaults included: the `params` column of results.csv.
     std::string canonical() const;

@@ -53,6 +53,16 @@ void Scene::finalize() {
             fail(*this, "time-1 centre of sphere " + std::to_string(i) + " is not finite");
     }
     if (num_primitives() >= kNoHit) fail(*this, "too many primitives");
+    auto check_materials = [&](const std::vector<uint32_t>& ids, size_t count, const char* what) {
+        if (!ids.empty() && ids.size() != count)
+            fail(*this, std::string(what) + " materials: " + std::to_string(ids.size()) + " for " + std::to_string(count));
+        for (uint32_t m : ids)
+            if (m >= std::max<size_t>(1, materials.size()))
+                fail(*this, std::string("a ") + what + " uses material " + std::to_string(m) + " of " +
+                                std::to_string(materials.size()));
+    };
+    check_materials(tri_material, triangles.size(), "triangle");
+    check_materials(sphere_material, spheres.size(), "sphere");
 
     if (groups.empty()) {
         groups.push_back({name.empty() ? "scene" : name, -1, 0, num_triangles(), 0,
@@ -117,6 +127,14 @@ Vec3f Scene::normal(const Hit& hit, float time) const {
     const float phi = (hit.u - 0.5f) * 2.0f * std::numbers::pi_v<float>;
     const float theta = hit.v * std::numbers::pi_v<float>;
     return {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
+}
+
+const Material& Scene::material(uint32_t prim) const {
+    static const Material fallback{"default"};
+    if (materials.empty()) return fallback;
+    if (prim < triangles.size()) return materials[tri_material.empty() ? 0 : tri_material[prim]];
+    const uint32_t s = prim - num_triangles();
+    return materials[sphere_material.empty() ? 0 : sphere_material[s]];
 }
 
 std::vector<uint32_t> Scene::children(uint32_t g) const {

@@ -41,10 +41,34 @@ struct PointLight {
     Vec3f intensity{1.0f};
 };
 
-/// A pinhole camera; `fov_deg` is the vertical field of view.
+/// An emitting quad (corner + two edges) or sphere. Lights are not geometry: rays do not hit
+/// them; shadow rays end on them.
+struct AreaLight {
+    enum class Shape { Quad, Sphere };
+    Shape shape = Shape::Quad;
+    Vec3f corner, edge1, edge2;  ///< quad: the points corner + s edge1 + t edge2, s, t in [0, 1]
+    Vec3f center;                ///< sphere
+    float radius = 0.0f;
+    Vec3f emission{1.0f};
+};
+
+/// Surface description for shading (accelerators ignore it). The weights follow NFF's
+/// "f r g b Kd Ks Shine T ior": diffuse, specular reflection (a mirror when `gloss` is 0, else a
+/// Phong lobe of that exponent), Phong highlight exponent, and transmission with its index.
+struct Material {
+    std::string name;
+    Vec3f color{0.8f};
+    float kd = 1.0f, ks = 0.0f, shine = 0.0f, gloss = 0.0f, kt = 0.0f, ior = 1.0f;
+    Vec3f emission{0.0f};
+};
+
+/// A pinhole camera, or a thin lens when `aperture` (the lens radius) is positive;
+/// `fov_deg` is the full vertical field of view (NFF's "angle", aspect 1 for SPD scenes).
 struct CameraSpec {
     Vec3f eye, look_at, up{0, 0, 1};
     float fov_deg = 45.0f;
+    float aperture = 0.0f;
+    float focus_distance = 0.0f;  ///< 0: the distance from eye to look_at
 };
 
 class Scene {
@@ -56,8 +80,19 @@ public:
     std::vector<Sphere> spheres;
     std::vector<Vec3f> sphere_centers_t1;      ///< empty when no sphere moves
     std::vector<Group> groups;                 ///< empty: one implicit root group
+
+    // What shading and workloads need beyond geometry.
+    std::vector<Material> materials;           ///< empty: one default diffuse material
+    std::vector<uint32_t> tri_material;        ///< per triangle; empty: all material 0
+    std::vector<uint32_t> sphere_material;     ///< per sphere; empty: all material 0
     std::vector<PointLight> lights;
+    std::vector<AreaLight> area_lights;
     std::optional<CameraSpec> camera;
+    Vec3f background{0.0f};
+    /// The primitives as the scene's source defines them, before tessellation (e.g.
+    /// {"spheres", 7381}, {"cylinders", 4200}, {"polygons", 9345}): for scene-info and for
+    /// checking generators against their published counts.
+    std::vector<std::pair<std::string, uint64_t>> source_counts;
 
     /// Checks finiteness, index ranges, radii, keyframe array sizes and group nesting, adds the
     /// root group when there is none, and computes bounds and the content hash. Throws InputError
@@ -108,6 +143,9 @@ public:
 
     /// Geometric unit normal at a hit (not flipped towards the ray).
     Vec3f normal(const Hit& hit, float time) const;
+
+    /// The material of a primitive (a default diffuse one when the scene defines none).
+    const Material& material(uint32_t prim) const;
 
     /// Children of group g, in order.
     std::vector<uint32_t> children(uint32_t g) const;
