@@ -64,6 +64,8 @@ const std::vector<std::string> kScenes = {
     "random:n=2000,spheres=200,size=0.05,motion=0.1",  // moving primitives
     "duplicates",
     "random:n=0",                                     // empty
+    "spd-gears:sf=1",                                 // concave polygons, thin side quads
+    "spd-balls:sf=2",                                 // spheres of very different sizes, a big floor
 };
 
 /// The accelerators under test: every registry entry with its defaults, plus variants.
