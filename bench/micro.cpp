@@ -90,7 +90,7 @@ BENCHMARK(BM_BoxTest);
 // teapot-stadium is the foundation's throughput target; the teapot alone fits in L2.
 void BM_BvhDiffuse(benchmark::State& state, const char* scene_spec) {
     const LoadedScene scene = load_scene(scene_spec);
-    const RaySet set = make_workload("diffuse:width=128,height=128", scene.scene, 1, "");
+    const RaySet set = make_workload("diffuse:width=128,height=128", scene.scene, 1, "").front();
     Bvh bvh(Params(Bvh::schema(), "", "bvh"));
     MemoryBudget budget;
     bvh.build({scene.scene, budget, 1});

@@ -61,7 +61,7 @@ void list(bool json) {
                 {{"name", s.name}, {"category", s.category}, {"summary", s.summary}, {"params", params(s.schema)}});
         out["scene_files"] = scene_files();
         for (const WorkloadInfo& w : workload_registry())
-            out["workloads"].push_back({{"name", w.name}, {"summary", w.summary}, {"query", query_name(w.query)},
+            out["workloads"].push_back({{"name", w.name}, {"summary", w.summary}, {"query", w.queries},
                                         {"params", params(w.schema)}});
         std::cout << out.dump(2) << "\n";
         return;
@@ -86,7 +86,7 @@ void list(bool json) {
     std::printf("\n\nOr any file: meshes (.obj .ply .off .stl, through OpenMesh), NFF (.nff), scene files (.yaml)\n");
     std::printf("\nWorkloads (--workload NAME:key=value,...):\n");
     for (const WorkloadInfo& w : workload_registry()) {
-        std::printf("  %-9s %s (%s hit)\n", w.name.c_str(), w.summary.c_str(), query_name(w.query));
+        std::printf("  %-12s %s (%s hit)\n", w.name.c_str(), w.summary.c_str(), w.queries.c_str());
         std::printf("%s", describe(w.schema, "      ").c_str());
     }
 }
@@ -157,13 +157,21 @@ int main(int argc, char** argv) {
     run_cmd->add_option("--hits-out", run.hits_out, "write each job's per-ray answers (CSV) here");
 
     RenderOptions render_opt;
-    auto* render_cmd = app.add_subcommand("render", "render the primary rays shaded by normal, and a work heatmap");
+    auto* render_cmd = app.add_subcommand("render", "render an image (normals, or lit with distribution effects) and a work heatmap");
     render_cmd->add_option("--scene", render_opt.scene, "scene spec")->capture_default_str();
     render_cmd->add_option("--accel", render_opt.accel, "accelerator spec")->capture_default_str();
     render_cmd->add_option("--out", render_opt.out, "output PNG")->capture_default_str();
     render_cmd->add_option("--width", render_opt.width, "image width")->check(CLI::Range(1, 16384))->capture_default_str();
     render_cmd->add_option("--height", render_opt.height, "image height")->check(CLI::Range(1, 16384))->capture_default_str();
-    render_cmd->add_option("--heatmap", render_opt.heatmap, "also write a heatmap of 'nodes' or 'prims' per pixel");
+    render_cmd->add_option("--shading", render_opt.shading,
+                           "normals, or lit (the distribution ray tracer; the default with --effects or --spp)");
+    render_cmd->add_option("--effects", render_opt.effects, "comma list of aa, soft-shadow, glossy, motion-blur, dof");
+    render_cmd->add_option("--spp", render_opt.spp, "samples per pixel (default 1, or 16 with --effects)");
+    render_cmd->add_option("--depth", render_opt.depth, "maximum ray-tree depth")->capture_default_str();
+    render_cmd->add_option("--adaptive", render_opt.adaptive,
+                           "Hall-Greenberg adaptive depth control: cut branches weighing less than this (0: off)");
+    render_cmd->add_option("--seed", render_opt.seed, "sampling seed")->capture_default_str();
+    render_cmd->add_option("--heatmap", render_opt.heatmap, "also write a heatmap of 'nodes', 'prims' or 'time' per pixel");
     render_cmd->add_option("--heatmap-out", render_opt.heatmap_out, "heatmap PNG (default: OUT-heatmap.png)");
     render_cmd->add_option("--threads", render_opt.threads, "threads (0: all cores)");
 

@@ -1,9 +1,9 @@
 #include "ray_generators.h"
 
-#include <numbers>
 
 #include "camera.h"
 #include "core/random.h"
+#include "sampling.h"
 #include "trace.h"
 
 namespace rb {
@@ -13,12 +13,143 @@ float surface_offset(const Vec3f& p) {
     return 1e-4f * scale;
 }
 
+namespace {
+
+// Origins lifted off the surface, on the side the point was seen from (or the other side).
+Vec3f lifted(const SurfacePoint& s, float side = 1.0f) { return s.position + s.normal * (side * surface_offset(s.position)); }
+
+// Visits every pixel in row order with `per_pixel` samples, handing each its own random stream.
+template <class F>
+std::vector<Ray> per_pixel(int width, int height, int per_pixel, uint64_t seed, F&& make) {
+    std::vector<Ray> rays;
+    rays.reserve(size_t(width) * size_t(height) * size_t(per_pixel));
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            ItemRandom rng(seed, uint64_t(y) * uint64_t(width) + uint64_t(x));
+            for (int k = 0; k < per_pixel; ++k) rays.push_back(make(x, y, k, rng));
+        }
+    return rays;
+}
+
+// Stratum cell k of n in a near-square grid: (column, row, columns, rows).
+void grid_cell(int k, int n, int& i, int& j, int& cols, int& rows) {
+    cols = std::max(1, int(std::sqrt(float(n))));
+    rows = (n + cols - 1) / cols;
+    i = k % cols, j = k / cols;
+}
+
+}  // namespace
+
 std::vector<Ray> camera_rays(const CameraSpec& spec, int width, int height) {
-    const PinholeCamera camera(spec, width, height);
+    Camera camera(spec, width, height);
+    camera.set_lens(0.0f, 0.0f);
     std::vector<Ray> rays;
     rays.reserve(size_t(width) * size_t(height));
     for (int y = 0; y < height; ++y)
         for (int x = 0; x < width; ++x) rays.push_back(camera.ray(x, y));
+    return rays;
+}
+
+std::vector<Ray> supersampled_rays(const CameraSpec& spec, int width, int height, int spp, uint64_t seed) {
+    Camera camera(spec, width, height);
+    camera.set_lens(0.0f, 0.0f);
+    return per_pixel(width, height, spp, seed, [&](int x, int y, int k, ItemRandom& rng) {
+        int i, j, cols, rows;
+        grid_cell(k, spp, i, j, cols, rows);
+        return camera.ray(x, y, stratum(i, cols, rng.next()), stratum(j, rows, rng.next()));
+    });
+}
+
+std::vector<Ray> time_sampled_rays(const CameraSpec& spec, int width, int height, int samples, uint64_t seed) {
+    Camera camera(spec, width, height);
+    camera.set_lens(0.0f, 0.0f);
+    return per_pixel(width, height, samples, seed, [&](int x, int y, int k, ItemRandom& rng) {
+        return camera.ray(x, y, 0.5f, 0.5f, stratum(k, samples, rng.next()));
+    });
+}
+
+std::vector<Ray> lens_rays(const CameraSpec& spec, int width, int height, int samples, float aperture, float focus,
+                           uint64_t seed) {
+    Camera camera(spec, width, height);
+    camera.set_lens(aperture, focus);
+    return per_pixel(width, height, samples, seed, [&](int x, int y, int k, ItemRandom& rng) {
+        int i, j, cols, rows;
+        grid_cell(k, samples, i, j, cols, rows);
+        return camera.ray(x, y, 0.5f, 0.5f, 0.0f, stratum(i, cols, rng.next()), stratum(j, rows, rng.next()));
+    });
+}
+
+std::vector<Ray> area_shadow_rays(std::span<const SurfacePoint> points, const AreaLight& light, int samples,
+                                  uint64_t seed) {
+    std::vector<Ray> rays;
+    for (size_t p = 0; p < points.size(); ++p) {
+        const SurfacePoint& s = points[p];
+        ItemRandom rng(seed, p);
+        for (int k = 0; k < samples; ++k) {
+            int i, j, cols, rows;
+            grid_cell(k, samples, i, j, cols, rows);
+            Vec3f n;
+            const Vec3f target = light_point(light, stratum(i, cols, rng.next()), stratum(j, rows, rng.next()), n);
+            Ray r;
+            r.org = lifted(s);
+            const Vec3f to = target - r.org;
+            r.tmax = length(to);
+            if (!(r.tmax > 0.0f)) continue;
+            r.dir = to / r.tmax;
+            r.time = s.time;
+            rays.push_back(r);
+        }
+    }
+    return rays;
+}
+
+std::vector<Ray> mirror_rays(std::span<const SurfacePoint> points) {
+    std::vector<Ray> rays;
+    for (const SurfacePoint& s : points) {
+        Ray r;
+        r.org = lifted(s);
+        r.dir = normalize(reflect(s.incoming, s.normal));
+        r.time = s.time;
+        rays.push_back(r);
+    }
+    return rays;
+}
+
+std::vector<Ray> glossy_rays(std::span<const SurfacePoint> points, int samples, float exponent, uint64_t seed) {
+    std::vector<Ray> rays;
+    for (size_t p = 0; p < points.size(); ++p) {
+        const SurfacePoint& s = points[p];
+        ItemRandom rng(seed, p);
+        const Vec3f mirror = normalize(reflect(s.incoming, s.normal));
+        for (int k = 0; k < samples; ++k) {
+            Vec3f d = lobe(mirror, exponent, rng.next(), rng.next());
+            if (dot(d, s.normal) <= 0.0f) d = normalize(reflect(d, s.normal));
+            Ray r;
+            r.org = lifted(s);
+            r.dir = d;
+            r.time = s.time;
+            rays.push_back(r);
+        }
+    }
+    return rays;
+}
+
+std::vector<Ray> occlusion_rays(std::span<const SurfacePoint> points, int samples, float distance, uint64_t seed) {
+    std::vector<Ray> rays;
+    for (size_t p = 0; p < points.size(); ++p) {
+        const SurfacePoint& s = points[p];
+        ItemRandom rng(seed, p);
+        for (int k = 0; k < samples; ++k) {
+            int i, j, cols, rows;
+            grid_cell(k, samples, i, j, cols, rows);
+            Ray r;
+            r.org = lifted(s);
+            r.dir = cosine_hemisphere(s.normal, stratum(i, cols, rng.next()), stratum(j, rows, rng.next()));
+            r.tmax = distance;
+            r.time = s.time;
+            rays.push_back(r);
+        }
+    }
     return rays;
 }
 
@@ -30,9 +161,9 @@ std::vector<SurfacePoint> surface_points(const Scene& scene, std::span<const Ray
         const Hit& hit = answers.hits[i];
         if (!hit.hit()) continue;
         const Ray& r = rays[i];
-        Vec3f n = scene.normal(hit, r.time);
+        Vec3f n = scene.normal(hit, r);
         if (dot(n, r.dir) > 0.0f) n = -n;
-        points.push_back({r.org + r.dir * hit.t, n, r.time});
+        points.push_back({r.org + r.dir * hit.t, n, r.dir, hit.prim, r.time});
     }
     return points;
 }
@@ -41,7 +172,7 @@ std::vector<Ray> shadow_rays(std::span<const SurfacePoint> points, const Vec3f& 
     std::vector<Ray> rays;
     for (const SurfacePoint& s : points) {
         Ray r;
-        r.org = s.position + s.normal * surface_offset(s.position);
+        r.org = lifted(s);
         const Vec3f to_light = light - r.org;
         r.tmax = length(to_light);
         if (!(r.tmax > 0.0f)) continue;
@@ -58,16 +189,10 @@ std::vector<Ray> diffuse_rays(std::span<const SurfacePoint> points, uint64_t see
     for (size_t i = 0; i < points.size(); ++i) {
         const SurfacePoint& s = points[i];
         ItemRandom rng(seed, i);
-        // Cosine-weighted hemisphere (Malley's method: uniform disk, projected up).
-        const float phi = 2.0f * std::numbers::pi_v<float> * rng.next();
-        const float r2 = rng.next();
-        const float r = std::sqrt(r2);
-        Vec3f t, b;
-        orthonormal_basis(s.normal, t, b);
+        const float u_phi = rng.next(), u_radius = rng.next();
         Ray ray;
-        ray.org = s.position + s.normal * surface_offset(s.position);
-        ray.dir = normalize(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) +
-                            s.normal * std::sqrt(std::max(0.0f, 1.0f - r2)));
+        ray.org = lifted(s);
+        ray.dir = cosine_hemisphere(s.normal, u_radius, u_phi);
         ray.time = s.time;
         rays.push_back(ray);
     }
@@ -80,7 +205,7 @@ std::vector<Ray> random_rays(const Bounds3f& box, size_t count, bool moving, uin
         ItemRandom rng(seed, i);
         Ray& r = rays[i];
         r.org = box.lo + box.extent() * Vec3f(rng.next(), rng.next(), rng.next());
-        const float z = 1.0f - 2.0f * rng.next(), phi = 2.0f * std::numbers::pi_v<float> * rng.next();
+        const float z = 1.0f - 2.0f * rng.next(), phi = 2.0f * kPi * rng.next();
         const float s = std::sqrt(std::max(0.0f, 1.0f - z * z));
         r.dir = {s * std::cos(phi), s * std::sin(phi), z};
         r.time = moving ? rng.next() : 0.0f;

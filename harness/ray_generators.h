@@ -12,11 +12,37 @@ namespace rb {
 /// A surface point hit by a ray, with the normal facing the side the ray came from.
 struct SurfacePoint {
     Vec3f position, normal;
+    Vec3f incoming;  ///< the direction of the ray that hit it
+    uint32_t prim = kNoHit;
     float time = 0.0f;
 };
 
-/// Pinhole rays through pixel centres, row by row from the top.
+/// Pinhole rays through pixel centres, row by row from the top (any lens is ignored).
 std::vector<Ray> camera_rays(const CameraSpec& camera, int width, int height);
+
+/// `spp` stratified, jittered rays per pixel (supersampling), pixel by pixel.
+std::vector<Ray> supersampled_rays(const CameraSpec& camera, int width, int height, int spp, uint64_t seed);
+
+/// `samples` rays per pixel centre at stratified times over the shutter [0, 1].
+std::vector<Ray> time_sampled_rays(const CameraSpec& camera, int width, int height, int samples, uint64_t seed);
+
+/// `samples` thin-lens rays per pixel centre, stratified over the lens (aperture = lens radius).
+std::vector<Ray> lens_rays(const CameraSpec& camera, int width, int height, int samples, float aperture,
+                           float focus, uint64_t seed);
+
+/// From each point, `samples` shadow rays to stratified points on an area light.
+std::vector<Ray> area_shadow_rays(std::span<const SurfacePoint> points, const AreaLight& light, int samples,
+                                  uint64_t seed);
+
+/// The perfect reflection ray of each point.
+std::vector<Ray> mirror_rays(std::span<const SurfacePoint> points);
+
+/// `samples` rays per point in a Phong lobe of `exponent` about the mirror direction (samples
+/// below the surface are reflected back above it).
+std::vector<Ray> glossy_rays(std::span<const SurfacePoint> points, int samples, float exponent, uint64_t seed);
+
+/// `samples` cosine-weighted rays per point, ending at `distance` (ambient occlusion).
+std::vector<Ray> occlusion_rays(std::span<const SurfacePoint> points, int samples, float distance, uint64_t seed);
 
 /// Where `rays` hit, traced with `tracer` (misses are left out).
 std::vector<SurfacePoint> surface_points(const Scene& scene, std::span<const Ray> rays, const Accelerator& tracer,

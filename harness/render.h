@@ -1,5 +1,6 @@
-// `raybench render`: the primary rays of a scene shaded by surface normal, and optionally a
-// heatmap of the traversal work per pixel with a colour bar.
+// `raybench render`: an image of a scene traced by any accelerator — shaded by normal, or lit
+// by the distribution ray tracer (renderer.h) — and optionally a per-pixel heatmap of the
+// traversal work with a colour bar.
 #pragma once
 
 #include <string>
@@ -9,7 +10,13 @@ namespace rb {
 struct RenderOptions {
     std::string scene = "teapot-stadium", accel = "bvh", out = "render.png";
     int width = 512, height = 512, threads = 0;
-    std::string heatmap;      ///< "", "nodes" or "prims"
+    std::string shading;      ///< "normals" or "lit"; default: lit when effects or spp are given
+    std::string effects;      ///< comma list of aa, soft-shadow, glossy, motion-blur, dof
+    int spp = 0;              ///< samples per pixel (0: 1, or 16 with effects)
+    int depth = 5;
+    float adaptive = 0.0f;    ///< Hall-Greenberg threshold; 0 is off
+    uint64_t seed = 1;
+    std::string heatmap;      ///< "", "nodes", "prims" or "time"
     std::string heatmap_out;  ///< defaults to OUT with "-heatmap" before the extension
 };
 

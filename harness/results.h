@@ -32,6 +32,8 @@ struct ResultRow {
     std::optional<double> nodes, leaves, max_depth, sah_cost;
     std::string structure;  ///< every structure statistic as key=value;key=value
     std::string message;
+    std::string ray_kinds;  ///< the workload's rays by kind: primary=...;shadow=...
+    std::optional<double> cost_bound;  ///< the lecture's naive bound in primitive tests
 };
 
 /// The header line, in column order.

@@ -108,7 +108,7 @@ public:
 
 private:
     void log(const std::string& s) const { std::fprintf(stderr, "%s\n", s.c_str()); }
-    Reference& reference(const SceneEntry& scene, size_t workload);
+    std::vector<Reference>& references(const SceneEntry& scene, size_t workload);
     void prepare(Job& job, const Reference& ref);
     void timed_pass(Job& job, const Reference& ref);
     std::vector<ResultRow> finish(Job& job, const Reference& ref);
@@ -117,11 +117,13 @@ private:
     void write_manifest(const std::string& status, double seconds) const;
     void summary() const;
     bool run_jobs(ResultsWriter& writer);
+    bool run_part(const SceneEntry& scene, std::vector<Built>& built, size_t w, const Reference& ref,
+                  ResultsWriter& writer);
 
     RunOptions opt_;
     int threads_;
     std::vector<SceneEntry> scenes_;
-    std::map<size_t, Reference> refs_;  ///< by workload, for the current scene
+    std::map<size_t, std::vector<Reference>> refs_;  ///< by workload (its parts), for the current scene
     std::vector<std::vector<ResultRow>> jobs_;
     size_t jobs_total_ = 0, jobs_done_ = 0;
     std::string started_;
@@ -143,33 +145,39 @@ ResultRow Runner::base_row(const SceneEntry& scene, const CreatedAccelerator& ac
     return r;
 }
 
-Reference& Runner::reference(const SceneEntry& scene, size_t w) {
+std::vector<Reference>& Runner::references(const SceneEntry& scene, size_t w) {
     auto it = refs_.find(w);
     if (it != refs_.end()) return it->second;
-    Reference& ref = refs_[w];
+    std::vector<Reference>& refs = refs_[w];
     const Scene& s = scene.loaded.scene;
     const auto start = Clock::now();
-    ref.set = make_workload(opt_.workloads[w], s, opt_.seed, opt_.cache_dir);
-    ref.order = sample_order(ref.set.rays.size(), opt_.seed);
-    ref.check_indices = sorted_prefix(ref.order, opt_.check_rays);
-    log("  " + ref.set.name + ": " + std::to_string(ref.set.rays.size()) + " rays (" +
-        std::to_string(int(ms_since(start))) + " ms); brute-force reference on " +
-        std::to_string(ref.check_indices.size()) + " of them...");
-
+    std::vector<RaySet> sets = make_workload(opt_.workloads[w], s, opt_.seed, opt_.cache_dir);
+    const double made_ms = ms_since(start);
+    jobs_total_ += (sets.size() - 1) * opt_.accels.size();  // workloads of two parts
     CreatedAccelerator brute = create_accelerator("brute");
     MemoryBudget budget;
     brute.accel->build({s, budget, threads_});
-    ref.brute = trace(*brute.accel, select(ref.set.rays, ref.check_indices), ref.set.query, threads_);
-
+    std::unique_ptr<Accelerator> embree;
     try {
-        CreatedAccelerator embree = create_accelerator("embree");
+        CreatedAccelerator made = create_accelerator("embree");
         MemoryBudget eb(opt_.memory_budget);
-        embree.accel->build({s, eb, threads_});
-        ref.embree = trace(*embree.accel, ref.set.rays, ref.set.query, threads_);
+        made.accel->build({s, eb, threads_});
+        embree = std::move(made.accel);
     } catch (const std::exception& e) {
         log("  Embree reference unavailable: " + std::string(e.what()));
     }
-    return ref;
+    for (RaySet& set : sets) {
+        Reference& ref = refs.emplace_back();
+        ref.set = std::move(set);
+        ref.order = sample_order(ref.set.rays.size(), opt_.seed);
+        ref.check_indices = sorted_prefix(ref.order, opt_.check_rays);
+        log("  " + ref.set.name + ": " + std::to_string(ref.set.rays.size()) + " rays (" +
+            std::to_string(int(made_ms)) + " ms); brute-force reference on " +
+            std::to_string(ref.check_indices.size()) + " of them...");
+        ref.brute = trace(*brute.accel, select(ref.set.rays, ref.check_indices), ref.set.query, threads_);
+        if (embree) ref.embree = trace(*embree, ref.set.rays, ref.set.query, threads_);
+    }
+    return refs;
 }
 
 void Runner::prepare(Job& job, const Reference& ref) {
@@ -178,6 +186,8 @@ void Runner::prepare(Job& job, const Reference& ref) {
     ResultRow& base = job.base;
     base.workload_params = ref.set.params;
     base.query = query_name(ref.set.query);
+    base.ray_kinds = kinds_text(ref.set);
+    base.cost_bound = ref.set.cost_bound;
     base.build_ms = job.built->build_ms;
     base.memory_bytes = a.memory_bytes();
     for (const auto& [key, value] : a.structure_stats()) {
@@ -348,7 +358,7 @@ void Runner::write_manifest(const std::string& status, double seconds) const {
 
 void Runner::summary() const {
     // Median Mrays/s of Embree per (scene, workload), for the ratio column.
-    std::map<std::pair<std::string, std::string>, double> embree;
+    std::map<std::tuple<std::string, std::string, std::string>, double> embree;
     auto med = [](const std::vector<ResultRow>& rows) {
         std::vector<double> v;
         for (const ResultRow& r : rows) v.push_back(r.mrays_per_s);
@@ -356,7 +366,7 @@ void Runner::summary() const {
     };
     for (const auto& rows : jobs_)
         if (!rows.empty() && rows[0].accel == "embree" && (rows[0].status == "ok" || rows[0].status == "mismatch"))
-            embree[{rows[0].scene, rows[0].workload}] = med(rows);
+            embree[{rows[0].scene, rows[0].workload, rows[0].workload_params}] = med(rows);
 
     std::printf("\n%-16s %-9s %-24s %8s %9s %8s %9s %9s %6s  %s\n", "scene", "workload", "accel",
                 "rays", "Mrays/s", "x embree", "build ms", "MiB", "mism.", "status");
@@ -364,7 +374,7 @@ void Runner::summary() const {
         if (rows.empty()) continue;
         const ResultRow& r = rows[0];
         const double m = med(rows);
-        const auto e = embree.find({r.scene, r.workload});
+        const auto e = embree.find({r.scene, r.workload, r.workload_params});
         char ratio[16] = "-";
         if (e != embree.end() && e->second > 0 && (r.status == "ok" || r.status == "mismatch")) std::snprintf(ratio, sizeof ratio, "%.2f", m / e->second);
         std::string scene = r.scene.size() > 16 ? r.scene.substr(0, 15) + "~" : r.scene;
@@ -412,6 +422,53 @@ int Runner::run() {
     return failures ? 1 : 0;
 }
 
+// One workload part on every accelerator of the scene, repetitions interleaved across them.
+bool Runner::run_part(const SceneEntry& scene, std::vector<Built>& built, size_t w, const Reference& ref,
+                      ResultsWriter& writer) {
+    bool failures = false;
+    std::vector<Job> jobs;
+    jobs.reserve(built.size());  // `traced` may point into a job's own `sampled`
+    // A job that throws (an accelerator's bug or exhaustion) becomes a row with its
+    // status; the others go on. Bad input is the exception: it ends the run.
+    auto guarded = [&](Job& job, auto&& step) {
+        if (!job.active) return;
+        try {
+            step();
+        } catch (const InputError&) {
+            throw;
+        } catch (const OverBudget& e) {
+            job.base.status = "over_budget", job.base.message = e.what(), job.active = false;
+        } catch (const std::exception& e) {
+            job.base.status = "error", job.base.message = e.what(), job.active = false;
+        }
+    };
+    for (Built& b : built) {
+        Job& job = jobs.emplace_back();
+        job.built = &b;
+        job.base = base_row(scene, b.accel, w);
+        job.base.workload = ref.set.name;
+        if (b.status != "ok") {
+            job.base.status = b.status, job.base.message = b.message, job.base.build_ms = b.build_ms;
+            job.active = false;
+        }
+        guarded(job, [&] { prepare(job, ref); });
+    }
+    for (int rep = 0; rep < opt_.reps; ++rep)
+        for (size_t k = 0; k < jobs.size(); ++k) {
+            Job& job = jobs[(k + size_t(rep)) % jobs.size()];
+            guarded(job, [&] { timed_pass(job, ref); });
+        }
+    for (Job& job : jobs) {
+        std::vector<ResultRow> rows;
+        guarded(job, [&] { rows = finish(job, ref); });
+        if (rows.empty()) rows = {job.base};
+        writer.append(rows);
+        failures |= rows[0].status == "error" || rows[0].status == "mismatch";
+        report(rows, job.built->spec);
+    }
+    return failures;
+}
+
 bool Runner::run_jobs(ResultsWriter& writer) {
     bool failures = false;
     for (const SceneEntry& scene : scenes_) {
@@ -442,48 +499,8 @@ bool Runner::run_jobs(ResultsWriter& writer) {
             b.build_ms = ms_since(start);
         }
 
-        for (size_t w = 0; w < opt_.workloads.size(); ++w) {
-            const Reference& ref = reference(scene, w);
-            std::vector<Job> jobs;
-            jobs.reserve(built.size());  // `traced` may point into a job's own `sampled`
-            // A job that throws (an accelerator's bug or exhaustion) becomes a row with its
-            // status; the others go on. Bad input is the exception: it ends the run.
-            auto guarded = [&](Job& job, auto&& step) {
-                if (!job.active) return;
-                try {
-                    step();
-                } catch (const InputError&) {
-                    throw;
-                } catch (const OverBudget& e) {
-                    job.base.status = "over_budget", job.base.message = e.what(), job.active = false;
-                } catch (const std::exception& e) {
-                    job.base.status = "error", job.base.message = e.what(), job.active = false;
-                }
-            };
-            for (Built& b : built) {
-                Job& job = jobs.emplace_back();
-                job.built = &b;
-                job.base = base_row(scene, b.accel, w);
-                if (b.status != "ok") {
-                    job.base.status = b.status, job.base.message = b.message, job.base.build_ms = b.build_ms;
-                    job.active = false;
-                }
-                guarded(job, [&] { prepare(job, ref); });
-            }
-            for (int rep = 0; rep < opt_.reps; ++rep)
-                for (size_t k = 0; k < jobs.size(); ++k) {
-                    Job& job = jobs[(k + size_t(rep)) % jobs.size()];
-                    guarded(job, [&] { timed_pass(job, ref); });
-                }
-            for (Job& job : jobs) {
-                std::vector<ResultRow> rows;
-                guarded(job, [&] { rows = finish(job, ref); });
-                if (rows.empty()) rows = {job.base};
-                writer.append(rows);
-                failures |= rows[0].status == "error" || rows[0].status == "mismatch";
-                report(rows, job.built->spec);
-            }
-        }
+        for (size_t w = 0; w < opt_.workloads.size(); ++w)
+            for (const Reference& ref : references(scene, w)) failures |= run_part(scene, built, w, ref, writer);
     }
     return failures;
 }

@@ -1,135 +1,343 @@
 #include "workloads.h"
 
+#include <nlohmann/json.hpp>
+
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <memory>
 #include <thread>
 
 #include "core/random.h"
 #include "ray_file.h"
 #include "ray_generators.h"
+#include "ray_tree.h"
 #include "registry.h"
+#include "sampling.h"
 
 namespace rb {
 
 namespace {
 
 /// Part of every cache key: bump it whenever a generator's output changes.
-constexpr uint64_t kGeneratorVersion = 1;
+constexpr uint64_t kGeneratorVersion = 3;
 
-ParamSchema image_schema() {
-    return {{"width", ParamType::Int, "512", "image width in pixels", {}, 1, 65536},
-            {"height", ParamType::Int, "512", "image height in pixels", {}, 1, 65536}};
+/// What a generator gets: the scene, its parameters, a random stream, and lazily the
+/// reference tracer and the primary hits.
+class Context {
+public:
+    Context(const Scene& scene, const Params& params, uint64_t stream)
+        : scene(scene), params(params), stream(stream) {}
+
+    const Scene& scene;
+    const Params& params;
+    const uint64_t stream;
+
+    int threads() const { return int(std::max(1u, std::thread::hardware_concurrency())); }
+    int width() const { return int(params.get_int("width")); }
+    int height() const { return int(params.get_int("height")); }
+    double pixels() const { return double(width()) * double(height()); }
+    double primitives() const { return double(scene.num_primitives()); }
+    int samples() const { return int(params.get_int("samples")); }
+
+    /// The reference BVH, bit-identical to brute force.
+    const Accelerator& tracer() {
+        if (!bvh_.accel) {
+            bvh_ = create_accelerator("bvh");
+            MemoryBudget budget;
+            bvh_.accel->build({scene, budget, threads()});
+        }
+        return *bvh_.accel;
+    }
+    const std::vector<SurfacePoint>& primary_hits() {
+        if (!hits_) hits_ = surface_points(scene, camera_rays(*scene.camera, width(), height()), tracer(), threads());
+        return *hits_;
+    }
+
+    /// One ray set of `query` rays of one kind.
+    RaySet set(const std::string& name, Query query, std::vector<Ray> rays, const std::string& kind,
+               double cost_bound) const {
+        RaySet s;
+        s.name = name;
+        s.query = query;
+        s.kinds = {{kind, rays.size()}};
+        s.rays = std::move(rays);
+        s.cost_bound = cost_bound;
+        return s;
+    }
+
+private:
+    CreatedAccelerator bvh_;
+    std::optional<std::vector<SurfacePoint>> hits_;
+};
+
+struct Workload {
+    WorkloadInfo info;
+    std::function<std::vector<RaySet>(Context&)> make;  ///< empty for file:
+};
+
+ParamSchema image_schema(int size = 512) {
+    return {{"width", ParamType::Int, std::to_string(size), "image width in pixels", {}, 1, 65536},
+            {"height", ParamType::Int, std::to_string(size), "image height in pixels", {}, 1, 65536}};
 }
 
-std::vector<Ray> primary_rays(const Scene& scene, const Params& p) {
-    return camera_rays(*scene.camera, int(p.get_int("width")), int(p.get_int("height")));
+ParamSchema with(ParamSchema base, std::initializer_list<ParamSpec> more) {
+    base.insert(base.end(), more.begin(), more.end());
+    return base;
 }
 
-// The primary hits, found with the reference BVH (bit-identical to brute force).
-std::vector<SurfacePoint> primary_hits(const Scene& scene, const Params& p) {
-    const std::vector<Ray> rays = primary_rays(scene, p);
-    CreatedAccelerator bvh = create_accelerator("bvh");
-    MemoryBudget budget;
-    const int threads = int(std::max(1u, std::thread::hardware_concurrency()));
-    bvh.accel->build({scene, budget, threads});
-    return surface_points(scene, rays, *bvh.accel, threads);
+ParamSpec samples_param(const char* what, const char* fallback = "4") {
+    return {"samples", ParamType::Int, fallback, what, {}, 1, 4096};
 }
 
-const WorkloadInfo& find_workload(const std::string& name) {
-    for (const WorkloadInfo& w : workload_registry())
-        if (w.name == name) return w;
+/// Point lights first, then area-light centres: what `shadow:light=K` and the ray tree aim at.
+std::vector<Vec3f> light_targets(const Scene& scene) {
+    std::vector<Vec3f> targets;
+    for (const PointLight& l : scene.lights) targets.push_back(l.position);
+    for (const AreaLight& a : scene.area_lights) targets.push_back(light_center(a));
+    return targets;
+}
+
+const AreaLight& area_light(const Scene& scene, size_t index) {
+    if (index >= scene.area_lights.size())
+        throw InputError("workload 'soft-shadow': the scene has " + std::to_string(scene.area_lights.size()) +
+                         " area lights (quad or sphere lights of a scene file); light=" + std::to_string(index) +
+                         " does not exist");
+    return scene.area_lights[index];
+}
+
+const std::vector<Workload>& workloads() {
+    static const std::vector<Workload> table = {
+        {{"primary", "pinhole camera rays through pixel centres", image_schema(), "closest"},
+         [](Context& c) {
+             return std::vector{c.set("primary", Query::Closest, camera_rays(*c.scene.camera, c.width(), c.height()),
+                                      "primary", c.pixels() * c.primitives())};
+         }},
+        {{"shadow", "from each primary hit to a light (occlusion)",
+          with(image_schema(), {{"light", ParamType::Int, "0", "the light: point lights first, then area lights (their centres)", {}, 0, 1e6}}),
+          "any"},
+         [](Context& c) {
+             const std::vector<Vec3f> targets = light_targets(c.scene);
+             const size_t light = size_t(c.params.get_int("light"));
+             if (light >= targets.size())
+                 throw InputError("workload 'shadow': the scene has " + std::to_string(targets.size()) +
+                                  " lights; light=" + std::to_string(light) + " does not exist");
+             return std::vector{c.set("shadow", Query::Any, shadow_rays(c.primary_hits(), targets[light]), "shadow",
+                                      c.pixels() * c.primitives())};
+         }},
+        {{"diffuse", "a cosine-weighted bounce from each primary hit", image_schema(), "closest"},
+         [](Context& c) {
+             return std::vector{c.set("diffuse", Query::Closest, diffuse_rays(c.primary_hits(), c.stream), "diffuse",
+                                      c.pixels() * c.primitives())};
+         }},
+        {{"random", "origins uniform in the scene box, uniform directions",
+          {{"n", ParamType::Int, "100000", "rays", {}, 1, 1e10}}, "closest"},
+         [](Context& c) {
+             const Bounds3f box = c.scene.bounds().empty() ? Bounds3f({0, 0, 0}, {1, 1, 1}) : c.scene.bounds();
+             const auto n = size_t(c.params.get_int("n"));
+             return std::vector{c.set("random", Query::Closest, random_rays(box, n, c.scene.has_motion(), c.stream),
+                                      "random", double(n) * c.primitives())};
+         }},
+        {{"aa", "supersampling: spp stratified jittered primary rays per pixel",
+          with(image_schema(256), {{"spp", ParamType::Int, "4", "samples per pixel", {}, 1, 4096}}), "closest"},
+         [](Context& c) {
+             const int spp = int(c.params.get_int("spp"));
+             return std::vector{c.set("aa", Query::Closest, supersampled_rays(*c.scene.camera, c.width(), c.height(), spp, c.stream),
+                                      "primary", c.pixels() * c.primitives() * spp)};
+         }},
+        {{"soft-shadow", "samples shadow rays per primary hit to points on an area light",
+          with(image_schema(256), {samples_param("shadow rays per hit", "16"),
+                                   {"light", ParamType::Int, "0", "which area light", {}, 0, 1e6}}),
+          "any"},
+         [](Context& c) {
+             const AreaLight& light = area_light(c.scene, size_t(c.params.get_int("light")));
+             return std::vector{c.set("soft-shadow", Query::Any,
+                                      area_shadow_rays(c.primary_hits(), light, c.samples(), c.stream), "shadow",
+                                      c.pixels() * c.primitives() * c.samples())};
+         }},
+        {{"mirror", "one perfect reflection ray per primary hit", image_schema(256), "closest"},
+         [](Context& c) {
+             return std::vector{c.set("mirror", Query::Closest, mirror_rays(c.primary_hits()), "reflection",
+                                      c.pixels() * c.primitives())};
+         }},
+        {{"glossy", "samples rays per primary hit in a Phong lobe about the mirror direction",
+          with(image_schema(256), {samples_param("glossy rays per hit", "8"),
+                                   {"exponent", ParamType::Float, "50", "Phong exponent of the lobe", {}, 1e-3, 1e6}}),
+          "closest"},
+         [](Context& c) {
+             return std::vector{c.set("glossy", Query::Closest,
+                                      glossy_rays(c.primary_hits(), c.samples(), float(c.params.get_float("exponent")), c.stream),
+                                      "glossy", c.pixels() * c.primitives() * c.samples())};
+         }},
+        {{"motion-blur", "samples primary rays per pixel at stratified times over the shutter",
+          with(image_schema(256), {samples_param("time samples per pixel", "8")}), "closest"},
+         [](Context& c) {
+             return std::vector{c.set("motion-blur", Query::Closest,
+                                      time_sampled_rays(*c.scene.camera, c.width(), c.height(), c.samples(), c.stream),
+                                      "primary", c.pixels() * c.primitives() * c.samples())};
+         }},
+        {{"dof", "samples thin-lens primary rays per pixel (depth of field)",
+          with(image_schema(256), {samples_param("lens samples per pixel", "8"),
+                                   {"aperture", ParamType::Float, "0", "lens radius (0: the scene camera's, else 1% of the view distance)", {}, 0, 1e12},
+                                   {"focus", ParamType::Float, "0", "focus distance (0: the scene camera's)", {}, 0, 1e12}}),
+          "closest"},
+         [](Context& c) {
+             const CameraSpec& cam = *c.scene.camera;
+             float aperture = float(c.params.get_float("aperture"));
+             if (aperture == 0) aperture = cam.aperture > 0 ? cam.aperture : 0.01f * length(cam.look_at - cam.eye);
+             return std::vector{c.set("dof", Query::Closest,
+                                      lens_rays(cam, c.width(), c.height(), c.samples(), aperture,
+                                                float(c.params.get_float("focus")), c.stream),
+                                      "primary", c.pixels() * c.primitives() * c.samples())};
+         }},
+        {{"ao", "samples ambient-occlusion rays per primary hit, ending at a distance",
+          with(image_schema(256), {samples_param("occlusion rays per hit", "16"),
+                                   {"distance", ParamType::Float, "0", "ray length (0: 5% of the scene diagonal)", {}, 0, 1e12}}),
+          "any"},
+         [](Context& c) {
+             float distance = float(c.params.get_float("distance"));
+             if (distance == 0) distance = 0.05f * std::max(c.scene.bounds().diagonal(), 1e-6f);
+             return std::vector{c.set("ao", Query::Any, occlusion_rays(c.primary_hits(), c.samples(), distance, c.stream),
+                                      "occlusion", c.pixels() * c.primitives() * c.samples())};
+         }},
+        {{"path", "the ray tree to a depth: reflection and refraction by material, shadow rays at every hit",
+          with(image_schema(256), {{"depth", ParamType::Int, "5", "maximum tree depth (the primary ray is 1)", {}, 1, 64},
+                                   {"adaptive", ParamType::Bool, "off", "Hall-Greenberg adaptive depth control", {}},
+                                   {"threshold", ParamType::Float, "0.1", "adaptive: smallest contribution still spawned", {}, 1e-9, 1}}),
+          "closest + any"},
+         [](Context& c) {
+             const int depth = int(c.params.get_int("depth"));
+             const float threshold = c.params.get_bool("adaptive") ? float(c.params.get_float("threshold")) : 0.0f;
+             RayTree tree = grow_ray_tree(c.scene, camera_rays(*c.scene.camera, c.width(), c.height()), c.tracer(),
+                                          depth, threshold, c.threads());
+             const double lights = double(std::max<size_t>(1, light_targets(c.scene).size()));
+             const double bound = c.pixels() * c.primitives() * depth;
+             RaySet closest = c.set("path", Query::Closest, std::move(tree.closest), "primary", bound);
+             closest.kinds = {{"primary", tree.primary}, {"reflection", tree.reflection},
+                              {"refraction", tree.refraction}, {"pruned", tree.pruned}};
+             RaySet shadow = c.set("path-shadow", Query::Any, std::move(tree.shadow), "shadow", bound * lights);
+             return std::vector{std::move(closest), std::move(shadow)};
+         }},
+        {{"file", "rays from a CSV or binary ray file: file:PATH", {}, "closest"}, {}},
+    };
+    return table;
+}
+
+const Workload& find_workload(const std::string& name) {
+    for (const Workload& w : workloads())
+        if (w.info.name == name) return w;
     std::string known;
-    for (const WorkloadInfo& w : workload_registry()) known += " " + w.name;
+    for (const Workload& w : workloads()) known += " " + w.info.name;
     throw InputError("unknown workload '" + name + "'; known:" + known);
+}
+
+// The cache: each part's rays in <hash>.rays, and a <set hash>.json listing the parts.
+std::vector<RaySet> load_cached(const std::string& index) {
+    std::ifstream in(index);
+    const nlohmann::json parts = nlohmann::json::parse(in);
+    std::vector<RaySet> sets;
+    for (const auto& p : parts) {
+        RaySet s;
+        s.name = p["name"];
+        s.params = p["params"];
+        s.query = p["query"] == "any" ? Query::Any : Query::Closest;
+        s.hash = std::stoull(p["hash"].get<std::string>(), nullptr, 16);
+        s.cost_bound = p["cost_bound"];
+        for (const auto& [k, v] : p["kinds"].items()) s.kinds.emplace_back(k, v.get<uint64_t>());
+        s.rays = read_rays(std::filesystem::path(index).parent_path().string() + "/" + p["hash"].get<std::string>() + ".rays");
+        sets.push_back(std::move(s));
+    }
+    return sets;
+}
+
+void store_cached(const std::string& dir, const std::string& index, const std::vector<RaySet>& sets) {
+    std::filesystem::create_directories(dir);
+    nlohmann::json parts = nlohmann::json::array();
+    for (const RaySet& s : sets) {
+        write_rays_binary(dir + "/" + hex64(s.hash) + ".rays", s.rays);
+        nlohmann::json kinds = nlohmann::json::object();
+        for (const auto& [k, v] : s.kinds) kinds[k] = v;
+        parts.push_back({{"name", s.name}, {"params", s.params}, {"query", query_name(s.query)},
+                         {"hash", hex64(s.hash)}, {"cost_bound", s.cost_bound}, {"kinds", kinds}});
+    }
+    // Written last and renamed into place: an index exists only when all its parts do.
+    {
+        std::ofstream out(index + ".tmp");
+        out << parts.dump(1) << "\n";
+    }
+    std::filesystem::rename(index + ".tmp", index);
 }
 
 }  // namespace
 
 const std::vector<WorkloadInfo>& workload_registry() {
-    static const std::vector<WorkloadInfo> table = [] {
-        ParamSchema shadow = image_schema();
-        shadow.push_back({"light", ParamType::Int, "0", "the light: point lights first, then area lights (their centres)", {}, 0, 1e6});
-        return std::vector<WorkloadInfo>{
-            {"primary", "pinhole camera rays through pixel centres", image_schema(), Query::Closest},
-            {"shadow", "from each primary hit to a point light (occlusion)", shadow, Query::Any},
-            {"diffuse", "a cosine-weighted bounce from each primary hit", image_schema(), Query::Closest},
-            {"random", "origins uniform in the scene box, uniform directions",
-             {{"n", ParamType::Int, "100000", "rays", {}, 1, 1e10}}, Query::Closest},
-            {"file", "rays from a CSV or binary ray file: file:PATH", {}, Query::Closest},
-        };
+    static const std::vector<WorkloadInfo> infos = [] {
+        std::vector<WorkloadInfo> out;
+        for (const Workload& w : workloads()) out.push_back(w.info);
+        return out;
     }();
-    return table;
+    return infos;
+}
+
+std::string kinds_text(const RaySet& set) {
+    std::string out;
+    for (const auto& [k, v] : set.kinds) out += (out.empty() ? "" : ";") + k + "=" + std::to_string(v);
+    return out;
 }
 
 void check_workload_spec(const std::string& text) {
     const Spec spec = parse_spec(text);
-    const WorkloadInfo& info = find_workload(spec.name);
-    if (info.name == "file") {
+    const Workload& w = find_workload(spec.name);
+    if (!w.make) {
         if (spec.args.empty()) throw InputError("workload 'file' needs a path: file:PATH");
         return;
     }
-    Params(info.schema, spec.args, "workload '" + info.name + "'");
+    Params(w.info.schema, spec.args, "workload '" + w.info.name + "'");
 }
 
-RaySet make_workload(const std::string& text, const Scene& scene, uint64_t seed,
-                     const std::string& cache_dir) {
+std::vector<RaySet> make_workload(const std::string& text, const Scene& scene, uint64_t seed,
+                                  const std::string& cache_dir) {
     const Spec spec = parse_spec(text);
-    const WorkloadInfo& info = find_workload(spec.name);
-    RaySet set;
-    set.name = info.name;
-    set.query = info.query;
-    if (info.name == "file") {
+    const Workload& w = find_workload(spec.name);
+    if (!w.make) {
         if (spec.args.empty()) throw InputError("workload 'file' needs a path: file:PATH");
+        RaySet set;
+        set.name = "file";
         set.params = spec.args;
         set.rays = read_rays(spec.args);
+        set.kinds = {{"file", set.rays.size()}};
+        set.cost_bound = double(set.rays.size()) * double(scene.num_primitives());
         Fnv1a h;
         h.add(set.rays.data(), set.rays.size() * sizeof(Ray));
         set.hash = h.value();
-        return set;
+        return {set};
     }
-    const Params params(info.schema, spec.args, "workload '" + info.name + "'");
-    set.params = params.canonical();
+    const Params params(w.info.schema, spec.args, "workload '" + w.info.name + "'");
     if (!scene.camera) throw std::logic_error("scene without a camera");
 
     Fnv1a h;
     h.add_value(kGeneratorVersion);
     h.add_value(scene.content_hash());
-    h.add_string(set.name);
-    h.add_string(set.params);
+    h.add_string(w.info.name);
+    h.add_string(params.canonical());
     h.add_value(seed);
     h.add_value(*scene.camera);
     for (const PointLight& l : scene.lights) h.add_value(l.position);
-    set.hash = h.value();
+    for (const AreaLight& l : scene.area_lights) h.add_value(l);
+    for (const Material& m : scene.materials) h.add_string(m.name), h.add_value(m.ks), h.add_value(m.kt), h.add_value(m.ior);
+    const uint64_t hash = h.value();
 
-    const std::string cached = cache_dir.empty() ? "" : cache_dir + "/" + hex64(set.hash) + ".rays";
-    if (!cached.empty() && std::filesystem::exists(cached)) {
-        set.rays = read_rays(cached);
-        return set;
+    const std::string index = cache_dir.empty() ? "" : cache_dir + "/" + hex64(hash) + ".json";
+    if (!index.empty() && std::filesystem::exists(index)) return load_cached(index);
+
+    Context context(scene, params, mix64(seed ^ hash));
+    std::vector<RaySet> sets = w.make(context);
+    for (size_t part = 0; part < sets.size(); ++part) {
+        sets[part].params = params.canonical();
+        sets[part].hash = mix64(hash + part);
     }
-    const uint64_t stream = mix64(seed ^ set.hash);
-    if (info.name == "primary") {
-        set.rays = primary_rays(scene, params);
-    } else if (info.name == "shadow") {
-        // Point lights first, then the centres of area lights.
-        std::vector<Vec3f> targets;
-        for (const PointLight& l : scene.lights) targets.push_back(l.position);
-        for (const AreaLight& a : scene.area_lights)
-            targets.push_back(a.shape == AreaLight::Shape::Quad ? a.corner + (a.edge1 + a.edge2) * 0.5f : a.center);
-        const size_t light = size_t(params.get_int("light"));
-        if (light >= targets.size())
-            throw InputError("workload 'shadow': the scene has " + std::to_string(targets.size()) +
-                             " lights; light=" + std::to_string(light) + " does not exist");
-        set.rays = shadow_rays(primary_hits(scene, params), targets[light]);
-    } else if (info.name == "diffuse") {
-        set.rays = diffuse_rays(primary_hits(scene, params), stream);
-    } else {
-        const Bounds3f box = scene.bounds().empty() ? Bounds3f({0, 0, 0}, {1, 1, 1}) : scene.bounds();
-        set.rays = random_rays(box, size_t(params.get_int("n")), scene.has_motion(), stream);
-    }
-    if (!cached.empty()) {
-        std::filesystem::create_directories(cache_dir);
-        write_rays_binary(cached, set.rays);
-    }
-    return set;
+    if (!index.empty()) store_cached(cache_dir, index, sets);
+    return sets;
 }
 
 }  // namespace rb

@@ -8,6 +8,7 @@ camera:
   fov: 40
   aperture: 0.05
   focus_distance: 9.2
+background: [0.45, 0.6, 0.85]
 materials:
   floor: {type: diffuse, color: [0.6, 0.6, 0.6]}
   red: {type: diffuse, color: [0.8, 0.15, 0.1]}
@@ -21,8 +22,8 @@ objects:
   - name: sliding-teapot
     scene: "teapot:tris=4000"
     material: red
-    transform: {scale: 0.6, translate: [-1.5, 0, 0]}
-    motion: {translate: [1.2, 0, 0]}
-  - {name: falling-sphere, material: glass, sphere: {center: [2, 1, 3], radius: 0.7}, motion: {translate: [0, 0, -1.5]}}
-  - {name: rising-sphere, material: red, sphere: {center: [-2.5, 2, 0.5], radius: 0.5}, motion: {translate: [0, 0, 1]}}
+    transform: {scale: 0.5, translate: [-1.2, 1, 0]}
+    motion: {translate: [0.4, 0, 0]}
+  - {name: falling-sphere, material: glass, sphere: {center: [2, 0, 2.2], radius: 0.6}, motion: {translate: [0, 0, -0.6]}}
+  - {name: rising-sphere, material: red, sphere: {center: [-3, 3, 0.5], radius: 0.5}, motion: {translate: [0, 0, 0.5]}}
   - {name: mirror-sphere, material: chrome, sphere: {center: [0.5, 3, 1.2], radius: 1.2}}

@@ -73,19 +73,19 @@ RunOptions small_run(const fs::path& out) {
 TEST(Workloads, DeterministicAndCached) {
     const Scene scene = load_scene(kSmallScene).scene;
     const fs::path cache = temp_dir("cache");
-    const RaySet a = make_workload("diffuse:width=32,height=32", scene, 7, cache.string());
+    const RaySet a = make_workload("diffuse:width=32,height=32", scene, 7, cache.string()).front();
     ASSERT_FALSE(a.rays.empty());
-    EXPECT_EQ(std::distance(fs::directory_iterator(cache), fs::directory_iterator()), 1);
-    const RaySet b = make_workload("diffuse:width=32,height=32", scene, 7, cache.string());  // from the cache
-    const RaySet c = make_workload("diffuse:width=32,height=32", scene, 7, "");               // regenerated
+    EXPECT_EQ(std::distance(fs::directory_iterator(cache), fs::directory_iterator()), 2);  // rays and index
+    const RaySet b = make_workload("diffuse:width=32,height=32", scene, 7, cache.string()).front();  // from the cache
+    const RaySet c = make_workload("diffuse:width=32,height=32", scene, 7, "").front();               // regenerated
     EXPECT_EQ(a.hash, b.hash);
     ASSERT_EQ(a.rays.size(), c.rays.size());
     for (size_t i = 0; i < a.rays.size(); ++i) {
         EXPECT_EQ(a.rays[i].org, b.rays[i].org);
         EXPECT_EQ(a.rays[i].dir, c.rays[i].dir);
     }
-    EXPECT_NE(make_workload("diffuse:width=32,height=32", scene, 8, "").hash, a.hash);
-    EXPECT_EQ(make_workload("shadow:width=32,height=32", scene, 7, "").query, Query::Any);
+    EXPECT_NE(make_workload("diffuse:width=32,height=32", scene, 8, "").front().hash, a.hash);
+    EXPECT_EQ(make_workload("shadow:width=32,height=32", scene, 7, "").front().query, Query::Any);
 }
 
 TEST(Run, WritesResultsAndManifest) {
@@ -156,7 +156,7 @@ TEST(Run, BadInputLeavesNoResults) {
 TEST(Run, RayFilesInAndHitsOut) {
     const fs::path dir = temp_dir("rayfile");
     const Scene scene = load_scene(kSmallScene).scene;
-    const RaySet set = make_workload("primary:width=16,height=16", scene, 1, "");
+    const RaySet set = make_workload("primary:width=16,height=16", scene, 1, "").front();
     write_rays_binary((dir / "rays.bin").string(), set.rays);
     RunOptions o = small_run(dir / "out");
     o.accels = {"bvh", "embree"};

@@ -114,19 +114,19 @@ Bounds3f Scene::prim_bounds(uint32_t prim) const {
     return b;
 }
 
-Vec3f Scene::normal(const Hit& hit, float time) const {
+Vec3f Scene::normal(const Hit& hit, const Ray& ray) const {
     if (!hit.hit()) return {};
     if (hit.prim < triangles.size()) {
         Vec3f p0, p1, p2;
-        triangle_at(hit.prim, time, p0, p1, p2);
+        triangle_at(hit.prim, ray.time, p0, p1, p2);
         Vec3f n = cross(p1 - p0, p2 - p0);
         float len = length(n);
         return len > 0.0f ? n / len : Vec3f(0, 0, 1);
     }
-    // From the spherical coordinates of the hit, which is exact up to rounding.
-    const float phi = (hit.u - 0.5f) * 2.0f * std::numbers::pi_v<float>;
-    const float theta = hit.v * std::numbers::pi_v<float>;
-    return {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
+    const uint32_t s = hit.prim - num_triangles();
+    const Vec3f n = ray.org + ray.dir * hit.t - sphere_center_at(s, ray.time);
+    const float len = length(n);
+    return len > 0.0f ? n / len : Vec3f(0, 0, 1);
 }
 
 const Material& Scene::material(uint32_t prim) const {

@@ -141,8 +141,9 @@ public:
         return intersect_sphere(r, sphere_center_at(s, r.time), spheres[s].radius, tmax, t, u, v);
     }
 
-    /// Geometric unit normal at a hit (not flipped towards the ray).
-    Vec3f normal(const Hit& hit, float time) const;
+    /// Geometric unit normal at the hit of `ray` (not flipped towards it). For spheres it is
+    /// taken from the hit point, so it does not depend on how an engine reports u and v.
+    Vec3f normal(const Hit& hit, const Ray& ray) const;
 
     /// The material of a primitive (a default diffuse one when the scene defines none).
     const Material& material(uint32_t prim) const;
