@@ -170,6 +170,8 @@ int main(int argc, char** argv) {
     render_cmd->add_option("--depth", render_opt.depth, "maximum ray-tree depth")->capture_default_str();
     render_cmd->add_option("--adaptive", render_opt.adaptive,
                            "Hall-Greenberg adaptive depth control: cut branches weighing less than this (0: off)");
+    render_cmd->add_option("--gloss", render_opt.gloss,
+                           "with the glossy effect: Phong exponent for mirror-like materials that set none");
     render_cmd->add_option("--seed", render_opt.seed, "sampling seed")->capture_default_str();
     render_cmd->add_option("--heatmap", render_opt.heatmap, "also write a heatmap of 'nodes', 'prims' or 'time' per pixel");
     render_cmd->add_option("--heatmap-out", render_opt.heatmap_out, "heatmap PNG (default: OUT-heatmap.png)");

@@ -69,6 +69,7 @@ void primary_work(const Accelerator& accel, const std::vector<Ray>& rays, int th
 RenderSettings settings_from(const RenderOptions& o) {
     RenderSettings s;
     s.width = o.width, s.height = o.height, s.depth = o.depth, s.adaptive = o.adaptive, s.seed = o.seed;
+    s.gloss = o.gloss;
     std::stringstream list(o.effects);
     for (std::string effect; std::getline(list, effect, ',');) {
         if (effect == "aa") s.aa = true;

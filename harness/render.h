@@ -15,6 +15,7 @@ struct RenderOptions {
     int spp = 0;              ///< samples per pixel (0: 1, or 16 with effects)
     int depth = 5;
     float adaptive = 0.0f;    ///< Hall-Greenberg threshold; 0 is off
+    float gloss = 0.0f;       ///< glossy exponent for mirror-like materials (see RenderSettings)
     uint64_t seed = 1;
     std::string heatmap;      ///< "", "nodes", "prims" or "time"
     std::string heatmap_out;  ///< defaults to OUT with "-heatmap" before the extension

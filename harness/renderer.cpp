@@ -69,8 +69,9 @@ public:
         const Vec3f tint = m.kd == 0.0f ? m.color : Vec3f(1.0f);
         if (ks > 0.0f) {
             const Vec3f mirror = normalize(reflect(ray.dir, n));
-            const bool glossy = o_.glossy && m.gloss > 0.0f;
-            Vec3f d = glossy ? lobe(mirror, m.gloss, rng_.next(), rng_.next()) : mirror;
+            const float exponent = m.gloss > 0.0f ? m.gloss : o_.gloss;
+            const bool glossy = o_.glossy && exponent > 0.0f;
+            Vec3f d = glossy ? lobe(mirror, exponent, rng_.next(), rng_.next()) : mirror;
             if (dot(d, n) <= 0.0f) d = normalize(reflect(d, n));
             color += tint * ks * spawn({above, 0.0f, d, kInfinity, ray.time}, depth, weight * ks,
                                         glossy ? Kind::Glossy : Kind::Reflection);

@@ -21,6 +21,9 @@ struct RenderSettings {
     int depth = 5;         ///< maximum ray-tree depth; the camera ray is 1
     bool aa = false, soft_shadow = false, glossy = false, motion_blur = false, dof = false;
     float adaptive = 0.0f; ///< Hall-Greenberg threshold on a branch's weight; 0 is off
+    /// With `glossy`: the Phong exponent for specular materials that define none (0: those
+    /// stay perfect mirrors), so that glossy reflection shows on NFF/SPD scenes.
+    float gloss = 0.0f;
     bool count_work = false;  ///< gather per-pixel counters (the counted traversal) and time
     uint64_t seed = 1;
 };
