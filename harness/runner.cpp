@@ -113,11 +113,11 @@ private:
     void timed_pass(Job& job, const Reference& ref);
     std::vector<ResultRow> finish(Job& job, const Reference& ref);
     void report(const std::vector<ResultRow>& rows, const std::string& accel_spec);
-    ResultRow base_row(const SceneEntry& scene, const CreatedAccelerator& accel, size_t workload);
+    ResultRow base_row(const SceneEntry& scene, const CreatedAccelerator& accel, const std::string& workload);
     void write_manifest(const std::string& status, double seconds) const;
     void summary() const;
     bool run_jobs(ResultsWriter& writer);
-    bool run_part(const SceneEntry& scene, std::vector<Built>& built, size_t w, const Reference& ref,
+    bool run_part(const SceneEntry& scene, std::vector<Built>& built, const Reference& ref,
                   ResultsWriter& writer);
 
     RunOptions opt_;
@@ -129,7 +129,7 @@ private:
     std::string started_;
 };
 
-ResultRow Runner::base_row(const SceneEntry& scene, const CreatedAccelerator& accel, size_t w) {
+ResultRow Runner::base_row(const SceneEntry& scene, const CreatedAccelerator& accel, const std::string& workload) {
     ResultRow r;
     const Scene& s = scene.loaded.scene;
     r.scene = scene.loaded.name;
@@ -138,8 +138,7 @@ ResultRow Runner::base_row(const SceneEntry& scene, const CreatedAccelerator& ac
     r.primitives = s.num_primitives();
     r.accel = accel.name;
     r.params = accel.params;
-    const Spec wspec = parse_spec(opt_.workloads[w]);
-    r.workload = wspec.name;
+    r.workload = workload;
     r.threads = threads_;
     r.seed = opt_.seed;
     return r;
@@ -423,7 +422,7 @@ int Runner::run() {
 }
 
 // One workload part on every accelerator of the scene, repetitions interleaved across them.
-bool Runner::run_part(const SceneEntry& scene, std::vector<Built>& built, size_t w, const Reference& ref,
+bool Runner::run_part(const SceneEntry& scene, std::vector<Built>& built, const Reference& ref,
                       ResultsWriter& writer) {
     bool failures = false;
     std::vector<Job> jobs;
@@ -445,8 +444,7 @@ bool Runner::run_part(const SceneEntry& scene, std::vector<Built>& built, size_t
     for (Built& b : built) {
         Job& job = jobs.emplace_back();
         job.built = &b;
-        job.base = base_row(scene, b.accel, w);
-        job.base.workload = ref.set.name;
+        job.base = base_row(scene, b.accel, ref.set.name);
         if (b.status != "ok") {
             job.base.status = b.status, job.base.message = b.message, job.base.build_ms = b.build_ms;
             job.active = false;
@@ -500,7 +498,7 @@ bool Runner::run_jobs(ResultsWriter& writer) {
         }
 
         for (size_t w = 0; w < opt_.workloads.size(); ++w)
-            for (const Reference& ref : references(scene, w)) failures |= run_part(scene, built, w, ref, writer);
+            for (const Reference& ref : references(scene, w)) failures |= run_part(scene, built, ref, writer);
     }
     return failures;
 }
