@@ -18,6 +18,17 @@ namespace {
 // Origins lifted off the surface, on the side the point was seen from (or the other side).
 Vec3f lifted(const SurfacePoint& s, float side = 1.0f) { return s.position + s.normal * (side * surface_offset(s.position)); }
 
+// A shadow ray from a point to a target: false when they coincide.
+bool segment(const SurfacePoint& s, const Vec3f& target, Ray& r) {
+    r.org = lifted(s);
+    const Vec3f to = target - r.org;
+    r.tmax = length(to);
+    if (!(r.tmax > 0.0f)) return false;
+    r.dir = to / r.tmax;
+    r.time = s.time;
+    return true;
+}
+
 // Visits every pixel in row order with `per_pixel` samples, handing each its own random stream.
 template <class F>
 std::vector<Ray> per_pixel(int width, int height, int per_pixel, uint64_t seed, F&& make) {
@@ -90,14 +101,7 @@ std::vector<Ray> area_shadow_rays(std::span<const SurfacePoint> points, const Ar
             grid_cell(k, samples, i, j, cols, rows);
             Vec3f n;
             const Vec3f target = light_point(light, stratum(i, cols, rng.next()), stratum(j, rows, rng.next()), n);
-            Ray r;
-            r.org = lifted(s);
-            const Vec3f to = target - r.org;
-            r.tmax = length(to);
-            if (!(r.tmax > 0.0f)) continue;
-            r.dir = to / r.tmax;
-            r.time = s.time;
-            rays.push_back(r);
+            if (Ray r; segment(s, target, r)) rays.push_back(r);
         }
     }
     return rays;
@@ -170,16 +174,8 @@ std::vector<SurfacePoint> surface_points(const Scene& scene, std::span<const Ray
 
 std::vector<Ray> shadow_rays(std::span<const SurfacePoint> points, const Vec3f& light) {
     std::vector<Ray> rays;
-    for (const SurfacePoint& s : points) {
-        Ray r;
-        r.org = lifted(s);
-        const Vec3f to_light = light - r.org;
-        r.tmax = length(to_light);
-        if (!(r.tmax > 0.0f)) continue;
-        r.dir = to_light / r.tmax;
-        r.time = s.time;
-        rays.push_back(r);
-    }
+    for (const SurfacePoint& s : points)
+        if (Ray r; segment(s, light, r)) rays.push_back(r);
     return rays;
 }
 
