@@ -13,6 +13,7 @@ rb_require(embree libembree-dev 3)
 rb_require(TBB libtbb-dev)
 rb_require(nlohmann_json nlohmann-json3-dev)
 rb_require(CLI11 libcli11-dev)
+rb_require(tomlplusplus libtomlplusplus-dev)
 # CGAL ships its own FindOpenMesh.cmake, which fails; OpenMesh must be found in CONFIG mode.
 rb_require(OpenMesh libopenmesh-dev CONFIG)
 rb_require(CGAL libcgal-dev)

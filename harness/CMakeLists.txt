@@ -13,10 +13,11 @@ add_library(rb_harness STATIC
   verify.cpp
   render.cpp
   image.cpp
+  suite.cpp
 )
 target_include_directories(rb_harness PUBLIC ${CMAKE_BINARY_DIR}/generated PRIVATE ${RB_STB_INCLUDE_DIR})
 target_link_libraries(rb_harness PUBLIC rb_rays rb_accel rb_scenes nlohmann_json::nlohmann_json
-                                 PRIVATE OpenMeshCore stb)
+                                 PRIVATE OpenMeshCore stb tomlplusplus::tomlplusplus)
 
 add_executable(raybench main.cpp)
 target_link_libraries(raybench PRIVATE rb_harness CLI11::CLI11)

@@ -15,6 +15,7 @@
 #include "render.h"
 #include "runner.h"
 #include "scene_registry.h"
+#include "suite.h"
 #include "verify.h"
 #include "workloads.h"
 
@@ -171,6 +172,26 @@ int main(int argc, char** argv) {
     verify_cmd->add_option("--external-rate", external_rate,
                            "external engines (Embree, CGAL) may disagree on this fraction of rays")->capture_default_str();
 
+    SuiteOptions suite_opt;
+    std::string shard = "0/1";
+    bool suite_no_cache = false;
+    suite_opt.cache_dir = default_cache_dir();
+    auto* suite_cmd = app.add_subcommand("suite", "run a suite file (a whole study, see bench/README.md), or a shard of it");
+    suite_cmd->add_option("file", suite_opt.path, "suite file (TOML)")->required();
+    suite_cmd->add_option("--out", suite_opt.out_dir, "output directory")->required();
+    suite_cmd->add_option("--shard", shard, "run share i of N (i counts from 0): the items whose index is i mod N")
+        ->capture_default_str();
+    suite_cmd->add_option("--cache", suite_opt.cache_dir, "ray cache directory")->capture_default_str();
+    suite_cmd->add_flag("--no-cache", suite_no_cache, "do not read or write the ray cache");
+    suite_cmd->add_flag("--list", suite_opt.list_only, "print the suite's items and which shard runs each; run nothing");
+
+    MergeOptions merge_opt;
+    auto* merge_cmd = app.add_subcommand("merge", "join the output directories of a suite's shards into one");
+    merge_cmd->add_option("shards", merge_opt.inputs, "shard output directories")->required();
+    merge_cmd->add_option("--out", merge_opt.out_dir, "output directory")->required();
+    merge_cmd->add_flag("--allow-mixed-builds", merge_opt.allow_mixed_builds,
+                        "merge shards of different commits or builds (with a warning) instead of refusing");
+
     bool list_json = false;
     auto* list_cmd = app.add_subcommand("list", "list accelerators, scenes and workloads with their parameters");
     list_cmd->add_flag("--json", list_json, "as JSON");
@@ -196,6 +217,13 @@ int main(int argc, char** argv) {
             for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
             return run_benchmark(run);
         }
+        if (*suite_cmd) {
+            suite_opt.shard = parse_shard(shard);
+            if (suite_no_cache) suite_opt.cache_dir.clear();
+            for (int i = 0; i < argc; ++i) suite_opt.command_line += (i ? " " : "") + std::string(argv[i]);
+            return run_suite(suite_opt);
+        }
+        if (*merge_cmd) return merge_suite_results(merge_opt);
         if (*render_cmd) return render(render_opt);
         if (*verify_cmd)
             return verify(verify_scene, verify_accel, per_group, verify_seed,
