@@ -1,0 +1,273 @@
+"""The report's figures, each a PNG written beside the report, and the numbers behind them.
+
+Every function takes the tidy tables of report.py (one row per repetition, or one per job) and
+returns the figure's file name, or None when the data has nothing to show for it.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from scipy.optimize import nnls  # noqa: E402
+
+DPI = 110
+
+
+def _facets(n: int, width: float = 5.2, height: float = 3.0, max_cols: int = 3):
+    cols = min(max_cols, n)
+    rows = math.ceil(n / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(width * cols, height * rows), squeeze=False)
+    for ax in axes.flat[n:]:
+        ax.set_visible(False)
+    return fig, list(axes.flat[:n])
+
+
+def _save(fig, out_dir: Path, name: str) -> str:
+    fig.savefig(out_dir / name, dpi=DPI, bbox_inches="tight")
+    plt.close(fig)
+    return name
+
+
+def _colors(names: list[str]) -> dict[str, tuple]:
+    cmap = plt.get_cmap("tab10")
+    return {name: cmap(i % 10) for i, name in enumerate(names)}
+
+
+def _hbars(ax, jobs: pd.DataFrame, value: str, low: str, high: str, runs: list[str]):
+    """Horizontal bars of `value` per accelerator (and per result set when there are several),
+    with min-max whiskers."""
+    labels = list(dict.fromkeys(jobs["label"]))
+    colors = _colors(runs)
+    height = 0.8 / len(runs)
+    for k, run in enumerate(runs):
+        part = jobs[jobs["run"] == run].set_index("label").reindex(labels)
+        y = np.arange(len(labels)) + (k - (len(runs) - 1) / 2) * height
+        v = part[value].to_numpy(dtype=float)
+        err = np.vstack([v - part[low].to_numpy(dtype=float), part[high].to_numpy(dtype=float) - v])
+        ax.barh(y, v, height=height * 0.9, xerr=np.nan_to_num(err), color=colors[run], capsize=2,
+                error_kw={"elinewidth": 0.8}, label=run)
+    ax.set_yticks(np.arange(len(labels)), labels)
+    ax.invert_yaxis()
+    ax.set_xscale("log")
+    ax.grid(axis="x", which="both", alpha=0.3)
+
+
+def _facet_title(job: pd.Series) -> str:
+    rays = f"{int(job['rays']):,} rays" if job["rays"] > 0 else ""
+    return f"{job['scene']} · {job['workload']}\n{int(job['primitives']):,} primitives, {rays}, {job['threads']} threads"
+
+
+def _facet_keys(jobs: pd.DataFrame) -> list[tuple]:
+    return list(dict.fromkeys(zip(jobs["scene"], jobs["scene_params"], jobs["workload"], jobs["workload_params"],
+                                  jobs["threads"])))
+
+
+def _facet(jobs: pd.DataFrame, key: tuple) -> pd.DataFrame:
+    scene, scene_params, workload, workload_params, threads = key
+    return jobs[(jobs["scene"] == scene) & (jobs["scene_params"] == scene_params) & (jobs["workload"] == workload)
+                & (jobs["workload_params"] == workload_params) & (jobs["threads"] == threads)]
+
+
+def _legend_for_runs(fig, axes, runs: list[str]):
+    if len(runs) > 1:
+        handles, labels = axes[0].get_legend_handles_labels()
+        fig.legend(handles, labels, title="result set", loc="upper center", bbox_to_anchor=(0.5, 0.0),
+                   ncol=min(3, len(runs)), frameon=False)
+
+
+def throughput(jobs: pd.DataFrame, runs: list[str], out_dir: Path) -> str | None:
+    timed = jobs[jobs["mrays_median"].notna()]
+    if timed.empty:
+        return None
+    keys = _facet_keys(timed)
+    fig, axes = _facets(len(keys))
+    for ax, key in zip(axes, keys):
+        part = _facet(timed, key)
+        _hbars(ax, part, "mrays_median", "mrays_min", "mrays_max", runs)
+        ax.set_title(_facet_title(part.iloc[0]), fontsize=9)
+        ax.set_xlabel("Mrays/s (log scale)")
+    fig.suptitle("Throughput per accelerator: median over repetitions, whiskers min–max", y=1.0)
+    fig.tight_layout()
+    _legend_for_runs(fig, axes, runs)
+    return _save(fig, out_dir, "throughput.png")
+
+
+def speedup(speedups: pd.DataFrame, runs: list[str], reference: str, out_dir: Path) -> str | None:
+    if speedups.empty:
+        return None
+    keys = _facet_keys(speedups)
+    fig, axes = _facets(len(keys))
+    for ax, key in zip(axes, keys):
+        part = _facet(speedups, key)
+        _hbars(ax, part, "speedup_median", "speedup_min", "speedup_max", runs)
+        ax.axvline(1.0, color="black", linewidth=0.8, linestyle="--")
+        ax.set_title(_facet_title(part.iloc[0]), fontsize=9)
+        ax.set_xlabel(f"speed-up over {reference} (×, log scale)")
+    fig.suptitle(f"Speed-up relative to {reference} in the same run: per repetition, median and min–max; "
+                 f"dashed line = {reference}", y=1.0)
+    fig.tight_layout()
+    _legend_for_runs(fig, axes, runs)
+    return _save(fig, out_dir, "speedup.png")
+
+
+def loglog_slope(x: np.ndarray, y: np.ndarray) -> float:
+    """Exponent k of the least-squares fit y ∝ x^k on log-log axes."""
+    return float(np.polyfit(np.log10(x), np.log10(y), 1)[0])
+
+
+def scaling(jobs: pd.DataFrame, out_dir: Path) -> tuple[str | None, pd.DataFrame]:
+    """Build time and memory against primitive count, for accelerators measured at three or more
+    sizes spanning at least a factor of four; returns the figure and the fitted slopes."""
+    # One build per scene and accelerator, whatever the workloads.
+    builds = (jobs[jobs["status"].isin(["ok", "mismatch"])]
+              .groupby(["run", "label", "scene", "scene_params", "primitives"], as_index=False)
+              .agg(build_ms=("build_ms", "median"), memory_bytes=("memory_bytes", "median")))
+    slopes = []
+    series = []
+    for (run, label), part in builds.groupby(["run", "label"], sort=False):
+        part = part.groupby("primitives", as_index=False)[["build_ms", "memory_bytes"]].median()
+        if part["primitives"].nunique() < 3 or part["primitives"].max() < 4 * part["primitives"].min():
+            continue
+        fits = {}
+        for column in ["build_ms", "memory_bytes"]:
+            ok = part[part[column] > 0]
+            fits[column] = loglog_slope(ok["primitives"], ok[column]) if len(ok) >= 3 else math.nan
+        slopes.append({"result set": run, "accelerator": label, "sizes": len(part),
+                       "primitives": f"{int(part['primitives'].min()):,}–{int(part['primitives'].max()):,}",
+                       "build-time slope": fits["build_ms"], "memory slope": fits["memory_bytes"]})
+        series.append((run, label, part, fits))
+    if not series:
+        return None, pd.DataFrame()
+    runs = list(dict.fromkeys(s[0] for s in series))
+    colors = _colors(list(dict.fromkeys(s[1] for s in series)))
+    fig, (ax_build, ax_memory) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for run, label, part, fits in series:
+        style = ["-o", "--s", ":^"][runs.index(run) % 3]
+        name = label if len(runs) == 1 else f"{label} [{run}]"
+        for ax, column, scale in [(ax_build, "build_ms", 1.0), (ax_memory, "memory_bytes", 1 / 2**20)]:
+            ok = part[part[column] > 0]
+            if len(ok) >= 3:
+                ax.plot(ok["primitives"], ok[column] * scale, style, color=colors[label], markersize=4,
+                        label=f"{name}: slope {fits[column]:.2f}")
+    lo, hi = builds["primitives"].min(), builds["primitives"].max()
+    for ax in (ax_build, ax_memory):
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("primitives (log scale)")
+        ax.grid(which="both", alpha=0.3)
+        # Guides through the lowest curve's left end: what O(N) and O(N²) look like here.
+        lines = [l for l in ax.get_lines()]
+        if lines:
+            y0 = min(l.get_ydata()[0] for l in lines)
+            xs = np.array([lo, hi])
+            ax.plot(xs, y0 * xs / lo, color="grey", linewidth=0.8, linestyle=(0, (1, 2)), label="∝ N (slope 1)")
+            ax.plot(xs, y0 * (xs / lo) ** 2, color="grey", linewidth=0.8, linestyle="-.", label="∝ N² (slope 2)")
+            ax.set_ylim(bottom=y0 / 3, top=max(l.get_ydata().max() for l in lines) * 3)
+        ax.legend(fontsize=8)
+    ax_build.set_ylabel("build time (ms, log scale)")
+    ax_build.set_title("Build time against primitive count")
+    ax_memory.set_ylabel("memory (MiB, log scale)")
+    ax_memory.set_title("Memory against primitive count")
+    fig.suptitle("Scaling: least-squares slopes on log–log axes (1 ≈ linear, 2 = quadratic)")
+    fig.tight_layout()
+    return _save(fig, out_dir, "scaling.png"), pd.DataFrame(slopes)
+
+
+COUNTER_NAMES = {"node_visits_per_ray": "node visits", "leaf_visits_per_ray": "leaf visits",
+                 "prim_tests_per_ray": "primitive tests", "cells_visited_per_ray": "cells visited"}
+
+
+def work_per_ray(jobs: pd.DataFrame, runs: list[str], out_dir: Path) -> str | None:
+    counted = jobs[jobs[list(COUNTER_NAMES)].fillna(0).gt(0).any(axis=1)]
+    if counted.empty:
+        return None
+    present = [c for c in COUNTER_NAMES if counted[c].fillna(0).gt(0).any()]
+    keys = _facet_keys(counted)
+    fig, axes = _facets(len(keys))
+    colors = _colors([COUNTER_NAMES[c] for c in present])
+    for ax, key in zip(axes, keys):
+        part = _facet(counted, key)
+        rows = [(f"{r['label']}" + (f" [{r['run']}]" if len(runs) > 1 else ""), r) for _, r in part.iterrows()]
+        height = 0.8 / len(present)
+        for k, counter in enumerate(present):
+            y = np.arange(len(rows)) + (k - (len(present) - 1) / 2) * height
+            values = [r[counter] if r[counter] > 0 else np.nan for _, r in rows]
+            ax.barh(y, values, height=height * 0.9, color=colors[COUNTER_NAMES[counter]], label=COUNTER_NAMES[counter])
+        ax.set_yticks(np.arange(len(rows)), [name for name, _ in rows])
+        ax.invert_yaxis()
+        ax.set_xscale("log")
+        ax.grid(axis="x", which="both", alpha=0.3)
+        ax.set_xlabel("operations per ray (log scale)")
+        ax.set_title(_facet_title(part.iloc[0]), fontsize=9)
+    fig.suptitle("Work per ray from the counted pass (accelerators with counters)", y=1.0)
+    fig.tight_layout()
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=len(present), frameon=False)
+    return _save(fig, out_dir, "work_per_ray.png")
+
+
+def fit_cost_model(jobs: pd.DataFrame) -> pd.DataFrame:
+    """Per accelerator (and result set): time per ray ≈ C_T · traversal steps + C_I · primitive
+    tests, fitted by non-negative least squares over its jobs (Havran's and MacDonald and Booth's
+    model, with measured counts instead of surface-area estimates)."""
+    rows = []
+    for (run, label), part in jobs.groupby(["run", "label"], sort=False):
+        part = part[part["core_ns_per_ray"].notna() & part["prim_tests_per_ray"].notna()]
+        if len(part) < 3:
+            continue
+        steps = part["node_visits_per_ray"].fillna(0) + part["cells_visited_per_ray"].fillna(0)
+        tests = part["prim_tests_per_ray"].fillna(0)
+        y = part["core_ns_per_ray"].to_numpy(dtype=float)
+        columns = [c for c, v in (("C_T", steps), ("C_I", tests)) if v.gt(0).any()]
+        x = np.column_stack([{"C_T": steps, "C_I": tests}[c].to_numpy(dtype=float) for c in columns])
+        # Relative errors matter, not absolute ones: weight each job by 1/time so a slow job
+        # does not dominate the fit.
+        coefficients, _ = nnls(x / y[:, None], np.ones_like(y))
+        predicted = x @ coefficients
+        log_residual = np.log(y) - np.log(np.maximum(predicted, 1e-12))
+        ss_res = float(np.sum((y - predicted) ** 2))
+        ss_tot = float(np.sum((y - y.mean()) ** 2))
+        constants = dict(zip(columns, coefficients))
+        rows.append({"run": run, "accelerator": label, "jobs": len(part),
+                     "C_T (ns/step)": constants.get("C_T", math.nan), "C_I (ns/test)": constants.get("C_I", math.nan),
+                     "R²": 1 - ss_res / ss_tot if ss_tot > 0 else math.nan,
+                     "median error": float(np.median(np.abs(np.expm1(log_residual)))),
+                     "measured": y, "predicted": predicted})
+    return pd.DataFrame(rows)
+
+
+def cost_model(fits: pd.DataFrame, out_dir: Path) -> str | None:
+    if fits.empty:
+        return None
+    fig, ax = plt.subplots(figsize=(6.4, 5.2))
+    colors = _colors(list(dict.fromkeys(fits["accelerator"])))
+    runs = list(dict.fromkeys(fits["run"]))
+    all_values = []
+    for _, f in fits.iterrows():
+        name = f["accelerator"] if len(runs) == 1 else f"{f['accelerator']} [{f['run']}]"
+        ct = "–" if math.isnan(f["C_T (ns/step)"]) else f"{f['C_T (ns/step)']:.2g}"
+        ax.scatter(f["predicted"], f["measured"], color=colors[f["accelerator"]], s=22,
+                   marker="osD^v"[runs.index(f["run"]) % 5],
+                   label=f"{name}: C_T={ct} ns, C_I={f['C_I (ns/test)']:.2g} ns, R²={f['R²']:.2f}")
+        all_values += list(f["predicted"]) + list(f["measured"])
+    positive = [v for v in all_values if v > 0]
+    lo, hi = min(positive) / 1.5, max(positive) * 1.5
+    ax.plot([lo, hi], [lo, hi], color="grey", linewidth=0.8, linestyle="--", label="measured = predicted")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(lo, hi)
+    ax.set_xlabel("predicted: C_T · traversal steps + C_I · primitive tests (core-ns per ray)")
+    ax.set_ylabel("measured median time (core-ns per ray)")
+    ax.set_title("Cost model per accelerator, one point per job")
+    ax.grid(which="both", alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    return _save(fig, out_dir, "cost_model.png")

@@ -1,0 +1,204 @@
+"""Reading raybench output directories (results.csv + manifest.json) into checked tables.
+
+Every problem with the input is a ResultsError naming the file and what is wrong, so neither
+the report nor the gate ever draws conclusions from a truncated or foreign file.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+# The results.csv columns up to `status`: raybench's contract. Later columns may be absent or empty.
+CONTRACT_COLUMNS = [
+    "scene", "primitives", "accel", "params", "workload", "rays", "threads", "rep", "build_ms",
+    "memory_bytes", "trace_ms", "mrays_per_s", "hits", "node_visits", "leaf_visits", "prim_tests",
+    "mismatches", "checksum", "status",
+]
+# Columns written since the first version; filled with empty values when an older file lacks them.
+EXTENSION_COLUMNS = [
+    "scene_params", "scene_hash", "workload_params", "query", "seed", "cells_visited",
+    "mailbox_skips", "check_rays", "embree_disagreements", "nodes", "leaves", "max_depth",
+    "sah_cost", "structure", "message",
+]
+NUMERIC_COLUMNS = [
+    "primitives", "rays", "threads", "rep", "build_ms", "memory_bytes", "trace_ms", "mrays_per_s",
+    "hits", "node_visits", "leaf_visits", "prim_tests", "mismatches", "seed", "cells_visited",
+    "mailbox_skips", "check_rays", "embree_disagreements", "nodes", "leaves", "max_depth", "sah_cost",
+]
+# Columns that must hold a number on every row (timings only on rows whose status is ok or mismatch).
+ALWAYS_NUMERIC = ["primitives", "rays", "threads", "rep", "build_ms", "memory_bytes"]
+TIMED_STATUSES = {"ok", "mismatch"}
+STATUSES = {"ok", "mismatch", "unsupported", "over_budget", "error"}
+
+# What identifies a job across runs: the same scene, accelerator and workload, with the same
+# parameters, traced with the same number of threads.
+JOB_KEY = ["scene", "scene_params", "accel", "params", "workload", "workload_params", "threads"]
+
+# Counters as totals in results.csv; divided by `rays` they are comparable across ray counts.
+PER_RAY_COUNTERS = ["node_visits", "leaf_visits", "prim_tests", "cells_visited", "mailbox_skips"]
+
+
+class ResultsError(Exception):
+    """Input that cannot be analysed: the message says which file and why."""
+
+
+@dataclass
+class ResultSet:
+    """One raybench output directory: its rows and its manifest."""
+
+    path: Path
+    rows: pd.DataFrame
+    manifest: dict = field(default_factory=dict)
+
+    @property
+    def label(self) -> str:
+        commit = self.manifest.get("git", {}).get("commit", "unknown")[:10]
+        dirty = "+dirty" if self.manifest.get("git", {}).get("dirty") else ""
+        return f"{self.path.name} ({commit}{dirty})"
+
+
+def _read_csv(path: Path) -> pd.DataFrame:
+    try:
+        table = pd.read_csv(path, dtype=str, keep_default_na=False, na_values=[], on_bad_lines="error")
+    except pd.errors.EmptyDataError:
+        raise ResultsError(f"{path}: the file is empty") from None
+    except (pd.errors.ParserError, UnicodeDecodeError) as e:
+        raise ResultsError(f"{path}: not a valid results.csv ({str(e).strip()})") from None
+    missing = [c for c in CONTRACT_COLUMNS if c not in table.columns]
+    if missing:
+        raise ResultsError(
+            f"{path}: missing columns {', '.join(missing)}; a raybench results.csv has "
+            f"{', '.join(CONTRACT_COLUMNS)} first"
+        )
+    # A line cut short (a copy interrupted, a disk full) leaves its last fields missing, which
+    # pandas fills with NaN; every field raybench writes is present, if empty.
+    short = table[CONTRACT_COLUMNS].isna().any(axis=1)
+    if short.any():
+        line = int(np.flatnonzero(short.to_numpy())[0]) + 2
+        raise ResultsError(f"{path}: line {line} has fewer fields than the header: the file is truncated")
+    if table.empty:
+        raise ResultsError(f"{path}: no result rows")
+    return table
+
+
+def _typed(table: pd.DataFrame, path: Path) -> pd.DataFrame:
+    table = table.copy()
+    for column in EXTENSION_COLUMNS:
+        if column not in table.columns:
+            table[column] = ""
+    for column in ["scene", "params", "accel", "workload", "scene_params", "workload_params", "checksum",
+                   "status", "scene_hash", "query", "structure", "message"]:
+        table[column] = table[column].fillna("").astype(str)
+    bad_status = sorted(set(table["status"]) - STATUSES)
+    if bad_status:
+        raise ResultsError(f"{path}: unknown status {', '.join(map(repr, bad_status))}")
+    for column in NUMERIC_COLUMNS:
+        text = table[column].fillna("").astype(str).str.strip()
+        values = pd.to_numeric(text.where(text != ""), errors="coerce")
+        bad = values.isna() & (text != "")
+        if bad.any():
+            i = int(np.flatnonzero(bad.to_numpy())[0])
+            raise ResultsError(f"{path}: line {i + 2}: column {column} holds {text.iloc[i]!r}, not a number")
+        table[column] = values.astype(float)
+    for column in ALWAYS_NUMERIC:
+        empty = table[column].isna()
+        if empty.any():
+            raise ResultsError(f"{path}: line {int(np.flatnonzero(empty.to_numpy())[0]) + 2}: column {column} is empty")
+    timed = table["status"].isin(TIMED_STATUSES)
+    for column in ["trace_ms", "mrays_per_s"]:
+        empty = timed & table[column].isna()
+        if empty.any():
+            raise ResultsError(
+                f"{path}: line {int(np.flatnonzero(empty.to_numpy())[0]) + 2}: an {table.loc[empty, 'status'].iloc[0]} "
+                f"row without {column}"
+            )
+    for column in ["threads", "rep"]:
+        table[column] = table[column].astype(int)
+    return table
+
+
+def load_results(directory: str | Path) -> ResultSet:
+    """Reads DIR/results.csv and DIR/manifest.json (a `raybench run`, `suite` or `merge` output)."""
+    directory = Path(directory)
+    csv = directory / "results.csv"
+    if not directory.is_dir():
+        raise ResultsError(f"{directory}: no such directory")
+    if not csv.exists():
+        if (directory / "results.csv.partial").exists():
+            raise ResultsError(f"{directory}: the run did not finish (only results.csv.partial is there)")
+        raise ResultsError(f"{directory}: no results.csv: not a raybench output directory")
+    rows = _typed(_read_csv(csv), csv)
+    manifest: dict = {}
+    manifest_path = directory / "manifest.json"
+    if manifest_path.exists():
+        try:
+            manifest = json.loads(manifest_path.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as e:
+            raise ResultsError(f"{manifest_path}: not valid JSON ({e})") from None
+    duplicated = rows.duplicated(JOB_KEY + ["rep"])
+    if duplicated.any():
+        r = rows[duplicated].iloc[0]
+        raise ResultsError(
+            f"{csv}: the job {r['scene']} | {r['accel']} | {r['workload']} | {r['threads']} threads has "
+            f"repetition {r['rep']} twice: two runs were concatenated"
+        )
+    return ResultSet(directory, rows, manifest)
+
+
+def accel_labels(rows: pd.DataFrame) -> pd.Series:
+    """Short accelerator names: the name alone when it runs with one parameter set, else the name
+    with the parameters that differ between its variants (`bvh`, `bvh:split=sah`)."""
+    labels = pd.Series(rows["accel"], index=rows.index, dtype=object)
+    for name, group in rows.groupby("accel"):
+        variants = sorted(set(group["params"]))
+        if len(variants) < 2:
+            continue
+        parsed = {v: dict(kv.split("=", 1) for kv in v.split(",") if "=" in kv) for v in variants}
+        keys = sorted({k for p in parsed.values() for k in p})
+        differing = [k for k in keys if len({p.get(k) for p in parsed.values()}) > 1]
+        for variant, p in parsed.items():
+            text = ",".join(f"{k}={p.get(k, '')}" for k in differing)
+            labels[group.index[group["params"] == variant]] = f"{name}:{text}"
+    return labels
+
+
+def job_summary(rows: pd.DataFrame) -> pd.DataFrame:
+    """One row per job: medians, ranges and per-ray counters over its repetitions."""
+    rows = rows.assign(label=accel_labels(rows))
+    for counter in PER_RAY_COUNTERS:
+        rows[f"{counter}_per_ray"] = rows[counter] / rows["rays"].where(rows["rays"] > 0)
+    rows["core_ns_per_ray"] = rows["trace_ms"] * 1e6 * rows["threads"] / rows["rays"].where(rows["rays"] > 0)
+    aggregations = {
+        "label": "first", "primitives": "first", "rays": "first", "query": "first", "build_ms": "first",
+        "memory_bytes": "first", "hits": "first", "checksum": "first", "status": "first", "message": "first",
+        "mismatches": "first", "sah_cost": "first", "scene_hash": "first", "reps": ("rep", "count"),
+        "mrays_median": ("mrays_per_s", "median"), "mrays_min": ("mrays_per_s", "min"),
+        "mrays_max": ("mrays_per_s", "max"), "trace_ms_median": ("trace_ms", "median"),
+        "core_ns_per_ray": ("core_ns_per_ray", "median"),
+    }
+    for counter in PER_RAY_COUNTERS:
+        aggregations[f"{counter}_per_ray"] = (f"{counter}_per_ray", "first")
+    named = {k: (v if isinstance(v, tuple) else (k, v)) for k, v in aggregations.items()}
+    return rows.groupby(JOB_KEY, sort=False, dropna=False).agg(**named).reset_index()
+
+
+def time_ratios(rows: pd.DataFrame, reference: str) -> pd.DataFrame:
+    """The timed rows of one result set, each with `time_ratio`: its time per ray over the time per
+    ray of the reference accelerator on the same scene, workload and threads in the same
+    repetition (which the runner interleaves, so the two saw the same machine noise). Time per
+    ray, so a job that traced a sample of the rays compares with one that traced them all. Jobs
+    without a (single) reference variant beside them are left out."""
+    context = ["scene", "scene_params", "workload", "workload_params", "threads"]
+    timed = rows[rows["status"].isin(TIMED_STATUSES) & (rows["rays"] > 0)].copy()
+    timed["time_per_ray"] = timed["trace_ms"] / timed["rays"]
+    ref = timed[timed["accel"] == reference]
+    variants = ref.groupby(context)["params"].transform("nunique")
+    ref = ref[variants == 1][context + ["rep", "time_per_ray"]].rename(columns={"time_per_ray": "reference_time_per_ray"})
+    merged = timed.merge(ref, on=context + ["rep"], how="inner")
+    merged["time_ratio"] = merged["time_per_ray"] / merged["reference_time_per_ray"]
+    return merged
