@@ -15,9 +15,17 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: E402
 from scipy.optimize import nnls  # noqa: E402
 
 DPI = 110
+
+
+def _log_axis(axis) -> None:
+    """A log-scale axis labelled with plain numbers (0.5, 1, 2, 5, 10) instead of powers of ten."""
+    axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    axis.set_minor_formatter(NullFormatter())
 
 
 def _facets(n: int, width: float = 5.2, height: float = 3.0, max_cols: int = 3):
@@ -40,28 +48,35 @@ def _colors(names: list[str]) -> dict[str, tuple]:
     return {name: cmap(i % 10) for i, name in enumerate(names)}
 
 
-def _hbars(ax, jobs: pd.DataFrame, value: str, low: str, high: str, runs: list[str]):
-    """Horizontal bars of `value` per accelerator (and per result set when there are several),
-    with min-max whiskers."""
+def _dots(ax, jobs: pd.DataFrame, value: str, low: str, high: str, runs: list[str]):
+    """A dot per accelerator (and per result set when there are several) at `value`, with min-max
+    whiskers: dots rather than bars, since a bar's length on a log axis means nothing."""
     labels = list(dict.fromkeys(jobs["label"]))
     colors = _colors(runs)
-    height = 0.8 / len(runs)
+    step = 0.6 / len(runs)
     for k, run in enumerate(runs):
         part = jobs[jobs["run"] == run].set_index("label").reindex(labels)
-        y = np.arange(len(labels)) + (k - (len(runs) - 1) / 2) * height
+        y = np.arange(len(labels)) + (k - (len(runs) - 1) / 2) * step
         v = part[value].to_numpy(dtype=float)
         err = np.vstack([v - part[low].to_numpy(dtype=float), part[high].to_numpy(dtype=float) - v])
-        ax.barh(y, v, height=height * 0.9, xerr=np.nan_to_num(err), color=colors[run], capsize=2,
-                error_kw={"elinewidth": 0.8}, label=run)
+        ax.errorbar(v, y, xerr=np.nan_to_num(err), fmt="o", color=colors[run], markersize=5, capsize=3,
+                    elinewidth=1, label=run)
+    _finish_dot_axes(ax, labels, jobs[low].min(), jobs[high].max())
+
+
+def _finish_dot_axes(ax, labels: list[str], low: float, high: float):
     ax.set_yticks(np.arange(len(labels)), labels)
-    ax.invert_yaxis()
+    ax.set_ylim(len(labels) - 0.5, -0.5)
     ax.set_xscale("log")
+    ax.set_xlim(low / 1.6, high * 1.6)
+    _log_axis(ax.xaxis)
     ax.grid(axis="x", which="both", alpha=0.3)
+    ax.grid(axis="y", alpha=0.15)
 
 
 def _facet_title(job: pd.Series) -> str:
     rays = f"{int(job['rays']):,} rays" if job["rays"] > 0 else ""
-    return f"{job['scene']} · {job['workload']}\n{int(job['primitives']):,} primitives, {rays}, {job['threads']} threads"
+    return f"{job['scene']} · {job['workload']}\n{int(job['primitives']):,} primitives, {rays}, {job['threads']} thread{'s' if job['threads'] > 1 else ''}"
 
 
 def _facet_keys(jobs: pd.DataFrame) -> list[tuple]:
@@ -90,7 +105,7 @@ def throughput(jobs: pd.DataFrame, runs: list[str], out_dir: Path) -> str | None
     fig, axes = _facets(len(keys))
     for ax, key in zip(axes, keys):
         part = _facet(timed, key)
-        _hbars(ax, part, "mrays_median", "mrays_min", "mrays_max", runs)
+        _dots(ax, part, "mrays_median", "mrays_min", "mrays_max", runs)
         ax.set_title(_facet_title(part.iloc[0]), fontsize=9)
         ax.set_xlabel("Mrays/s (log scale)")
     fig.suptitle("Throughput per accelerator: median over repetitions, whiskers min–max", y=1.0)
@@ -106,7 +121,7 @@ def speedup(speedups: pd.DataFrame, runs: list[str], reference: str, out_dir: Pa
     fig, axes = _facets(len(keys))
     for ax, key in zip(axes, keys):
         part = _facet(speedups, key)
-        _hbars(ax, part, "speedup_median", "speedup_min", "speedup_max", runs)
+        _dots(ax, part, "speedup_median", "speedup_min", "speedup_max", runs)
         ax.axvline(1.0, color="black", linewidth=0.8, linestyle="--")
         ax.set_title(_facet_title(part.iloc[0]), fontsize=9)
         ax.set_xlabel(f"speed-up over {reference} (×, log scale)")
@@ -160,6 +175,7 @@ def scaling(jobs: pd.DataFrame, out_dir: Path) -> tuple[str | None, pd.DataFrame
     for ax in (ax_build, ax_memory):
         ax.set_xscale("log")
         ax.set_yscale("log")
+        _log_axis(ax.yaxis)
         ax.set_xlabel("primitives (log scale)")
         ax.grid(which="both", alpha=0.3)
         # Guides through the lowest curve's left end: what O(N) and O(N²) look like here.
@@ -195,15 +211,15 @@ def work_per_ray(jobs: pd.DataFrame, runs: list[str], out_dir: Path) -> str | No
     for ax, key in zip(axes, keys):
         part = _facet(counted, key)
         rows = [(f"{r['label']}" + (f" [{r['run']}]" if len(runs) > 1 else ""), r) for _, r in part.iterrows()]
-        height = 0.8 / len(present)
+        step = 0.6 / len(present)
+        values = []
         for k, counter in enumerate(present):
-            y = np.arange(len(rows)) + (k - (len(present) - 1) / 2) * height
-            values = [r[counter] if r[counter] > 0 else np.nan for _, r in rows]
-            ax.barh(y, values, height=height * 0.9, color=colors[COUNTER_NAMES[counter]], label=COUNTER_NAMES[counter])
-        ax.set_yticks(np.arange(len(rows)), [name for name, _ in rows])
-        ax.invert_yaxis()
-        ax.set_xscale("log")
-        ax.grid(axis="x", which="both", alpha=0.3)
+            y = np.arange(len(rows)) + (k - (len(present) - 1) / 2) * step
+            v = [r[counter] if r[counter] > 0 else np.nan for _, r in rows]
+            values += [x for x in v if not np.isnan(x)]
+            ax.plot(v, y, "osD^"[k], linestyle="none", color=colors[COUNTER_NAMES[counter]], markersize=5,
+                    label=COUNTER_NAMES[counter])
+        _finish_dot_axes(ax, [name for name, _ in rows], min(values), max(values))
         ax.set_xlabel("operations per ray (log scale)")
         ax.set_title(_facet_title(part.iloc[0]), fontsize=9)
     fig.suptitle("Work per ray from the counted pass (accelerators with counters)", y=1.0)
@@ -262,6 +278,8 @@ def cost_model(fits: pd.DataFrame, out_dir: Path) -> str | None:
     ax.plot([lo, hi], [lo, hi], color="grey", linewidth=0.8, linestyle="--", label="measured = predicted")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    _log_axis(ax.xaxis)
+    _log_axis(ax.yaxis)
     ax.set_xlim(lo, hi)
     ax.set_ylim(lo, hi)
     ax.set_xlabel("predicted: C_T · traversal steps + C_I · primitive tests (core-ns per ray)")

@@ -168,10 +168,13 @@ def accel_labels(rows: pd.DataFrame) -> pd.Series:
 
 
 def job_summary(rows: pd.DataFrame) -> pd.DataFrame:
-    """One row per job: medians, ranges and per-ray counters over its repetitions."""
-    rows = rows.assign(label=accel_labels(rows))
+    """One row per job: medians, ranges and per-ray counters over its repetitions. Accelerator
+    labels come from a `label` column when the rows have one (labels made over several result
+    sets), else from accel_labels."""
+    rows = rows if "label" in rows else rows.assign(label=accel_labels(rows))
     for counter in PER_RAY_COUNTERS:
         rows[f"{counter}_per_ray"] = rows[counter] / rows["rays"].where(rows["rays"] > 0)
+    rows = rows.copy()
     rows["core_ns_per_ray"] = rows["trace_ms"] * 1e6 * rows["threads"] / rows["rays"].where(rows["rays"] > 0)
     aggregations = {
         "label": "first", "primitives": "first", "rays": "first", "query": "first", "build_ms": "first",

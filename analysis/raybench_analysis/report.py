@@ -1,0 +1,223 @@
+"""raybench-report: turns one or more raybench output directories into OUT/index.html and
+OUT/report.md, with the figures as PNG files in OUT/figures/ and the run's images in OUT/images/."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import shutil
+import sys
+from pathlib import Path
+
+import jinja2
+from markupsafe import Markup
+import numpy as np
+import pandas as pd
+
+from . import figures
+from .environment import comparability_warnings, describe
+from .results import ResultsError, ResultSet, accel_labels, job_summary, load_results, time_ratios
+
+
+def _run_names(results: list[ResultSet]) -> list[str]:
+    """Short, distinct names for the result sets: the directory name, with its parent when two
+    directories share a name."""
+    names = [r.path.name for r in results]
+    if len(set(names)) < len(names):
+        names = [f"{r.path.parent.name}/{r.path.name}" for r in results]
+    return [n if names.count(n) == 1 else f"{n} #{i + 1}" for i, n in enumerate(names)]
+
+
+def collect(results: list[ResultSet], reference: str) -> tuple[pd.DataFrame, pd.DataFrame, list[str]]:
+    """The jobs of every result set (one row each) and their speed-ups over the reference."""
+    runs = _run_names(results)
+    rows = pd.concat([r.rows.assign(run=name) for r, name in zip(results, runs)], ignore_index=True)
+    # Labels over every result set at once, so the same variant has the same name everywhere.
+    rows["label"] = accel_labels(rows)
+    jobs = pd.concat([job_summary(rows[rows["run"] == name]).assign(run=name) for name in runs], ignore_index=True)
+    parts = []
+    for name in runs:
+        ratios = time_ratios(rows[rows["run"] == name], reference)
+        if ratios.empty:
+            continue
+        ratios["speedup"] = 1.0 / ratios["time_ratio"]
+        parts.append(ratios.groupby(["scene", "scene_params", "workload", "workload_params", "threads", "accel",
+                                     "params"], sort=False)
+                     .agg(label=("label", "first"), rays=("rays", "first"), primitives=("primitives", "first"),
+                          speedup_median=("speedup", "median"), speedup_min=("speedup", "min"),
+                          speedup_max=("speedup", "max"))
+                     .reset_index().assign(run=name))
+    speedups = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+    return jobs, speedups, runs
+
+
+def _number(value, digits: int = 3) -> str:
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "–"
+    return f"{value:.{digits}g}"
+
+
+def job_table(jobs: pd.DataFrame, speedups: pd.DataFrame, reference: str, several_runs: bool) -> pd.DataFrame:
+    key = ["run", "scene", "scene_params", "workload", "workload_params", "threads", "accel", "params"]
+    table = jobs.merge(speedups[key + ["speedup_median"]], on=key, how="left") if not speedups.empty else \
+        jobs.assign(speedup_median=np.nan)
+    out = pd.DataFrame({
+        "scene": table["scene"], "workload": table["workload"], "accelerator": table["label"],
+        "threads": table["threads"], "rays": table["rays"].map(lambda v: f"{int(v):,}"),
+        "Mrays/s (median)": table["mrays_median"].map(_number),
+        "min–max": [f"{_number(a)}–{_number(b)}" if not math.isnan(a) else "–"
+                    for a, b in zip(table["mrays_min"], table["mrays_max"])],
+        f"× {reference}": table["speedup_median"].map(lambda v: _number(v, 3)),
+        "build ms": table["build_ms"].map(lambda v: _number(v, 4)),
+        "MiB": (table["memory_bytes"] / 2**20).map(lambda v: _number(v, 3)),
+        "node visits/ray": table["node_visits_per_ray"].map(_number),
+        "prim tests/ray": table["prim_tests_per_ray"].map(_number),
+        "status": table["status"], "note": table["message"],
+    })
+    if several_runs:
+        out.insert(0, "result set", table["run"])
+    return out
+
+
+def _copy_images(results: list[ResultSet], runs: list[str], out: Path) -> list[dict]:
+    images = []
+    for result, run in zip(results, runs):
+        for render in result.manifest.get("renders", []):
+            for key, what in (("image", "primary rays shaded by normal"),
+                              ("heatmap_image", f"{render.get('heatmap', '')} per pixel")):
+                source = result.path / render.get(key, "") if render.get(key) else None
+                if source is None or not source.exists():
+                    continue
+                target = Path("images") / f"{run.replace('/', '-')}__{source.name}"
+                (out / "images").mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(source, out / target)
+                images.append({"file": target.as_posix(),
+                               "caption": f"{render['scene']} with {render['accel']}: {what} "
+                                          f"({render['width']}×{render['height']}, {run})"})
+    return images
+
+
+SECTIONS = [
+    ("throughput", "Throughput", "Rays per second of the timed passes (no counters compiled in), per accelerator, "
+                                 "scene and workload."),
+    ("speedup", "Speed-up over the reference", "Each repetition's time per ray over the reference's in the same "
+                                              "repetition of the same run, so machine noise cancels."),
+    ("scaling", "Build time and memory against size", "Log–log axes: the slope is the exponent of the growth "
+                                                      "(O(N log N) shows as slightly above 1, O(N²) as 2)."),
+    ("work_per_ray", "Work per ray", "Totals of the counted pass divided by the rays traced."),
+    ("cost_model", "Cost model", "Time per ray ≈ C_T · traversal steps (node visits + cells visited) + C_I · "
+                                 "primitive tests (Havran; MacDonald and Booth), fitted per accelerator by "
+                                 "non-negative least squares over its jobs, weighted by relative error."),
+]
+
+HTML = jinja2.Template("""<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>{{ title }}</title>
+<style>
+body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 80em; padding: 0 1em; color: #222; }
+table { border-collapse: collapse; font-size: 0.85em; margin: 1em 0; }
+th, td { border: 1px solid #ccc; padding: 0.2em 0.5em; text-align: left; vertical-align: top; }
+th { background: #f2f2f2; }
+img { max-width: 100%; }
+.warning { background: #fff4d6; border-left: 4px solid #e0a000; padding: 0.5em 1em; margin: 0.5em 0; }
+figure { margin: 1em 0; } figcaption { font-size: 0.9em; color: #555; }
+.images { display: flex; flex-wrap: wrap; gap: 1em; } .images figure { max-width: 32em; }
+</style></head><body>
+<h1>{{ title }}</h1>
+<p>{{ subtitle }}</p>
+{% for w in warnings %}<div class="warning">⚠️ {{ w }}</div>{% endfor %}
+<h2>Jobs</h2>
+{{ jobs_html }}
+{% for s in sections %}<h2>{{ s.title }}</h2><p>{{ s.text }}</p>
+{% if s.table_html %}{{ s.table_html }}{% endif %}
+<figure><img src="{{ s.file }}" alt="{{ s.title }}"></figure>
+{% endfor %}
+{% if images %}<h2>Images</h2><div class="images">
+{% for i in images %}<figure><img src="{{ i.file }}" alt="{{ i.caption }}"><figcaption>{{ i.caption }}</figcaption></figure>{% endfor %}
+</div>{% endif %}
+<h2>Environment</h2>
+{{ environment_html }}
+</body></html>
+""", autoescape=True)
+
+
+def build_report(directories: list[str], out: str | Path, reference: str = "embree", title: str | None = None) -> Path:
+    """Writes OUT/index.html, OUT/report.md, OUT/figures/*.png and OUT/images/*; returns OUT."""
+    results = [load_results(d) for d in directories]
+    out = Path(out)
+    (out / "figures").mkdir(parents=True, exist_ok=True)
+    jobs, speedups, runs = collect(results, reference)
+    figure_dir = out / "figures"
+
+    files = {
+        "throughput": figures.throughput(jobs, runs, figure_dir),
+        "speedup": figures.speedup(speedups, runs, reference, figure_dir),
+        "work_per_ray": figures.work_per_ray(jobs, runs, figure_dir),
+    }
+    files["scaling"], slopes = figures.scaling(jobs, figure_dir)
+    fits = figures.fit_cost_model(jobs)
+    files["cost_model"] = figures.cost_model(fits, figure_dir)
+    tables = {"scaling": slopes.round(2) if not slopes.empty else None}
+    if not fits.empty:
+        shown = fits.drop(columns=["measured", "predicted"]).rename(columns={"run": "result set"})
+        if len(runs) == 1:
+            shown = shown.drop(columns=["result set"])
+        tables["cost_model"] = shown.assign(**{c: shown[c].map(lambda v: _number(v, 3))
+                                               for c in ["C_T (ns/step)", "C_I (ns/test)", "R²"]},
+                                            **{"median error": shown["median error"].map(lambda v: f"{v:.0%}")})
+    images = _copy_images(results, runs, out)
+
+    warnings = comparability_warnings(results)
+    bad = jobs[jobs["status"] != "ok"]
+    for _, j in bad.iterrows():
+        warnings.append(f"{j['run']}: {j['scene']} · {j['workload']} · {j['label']}: status {j['status']}"
+                        + (f" ({j['message']})" if j["message"] else ""))
+    table = job_table(jobs, speedups, reference, len(runs) > 1)
+    environment = pd.DataFrame({name: describe(r) for r, name in zip(results, runs)})
+    suites = {r.manifest.get("suite", {}).get("name") for r in results} - {None}
+    title = title or f"raybench report: {', '.join(sorted(suites)) if suites else ', '.join(runs)}"
+    subtitle = (f"{len(jobs)} jobs from {len(results)} result set(s): {', '.join(runs)}. "
+                f"Speed-ups are relative to {reference}.")
+    sections = [{"name": name, "title": heading, "text": text, "file": f"figures/{files[name]}",
+                 "table": tables.get(name)}
+                for name, heading, text in SECTIONS if files.get(name)]
+
+    md = [f"# {title}", "", subtitle, ""]
+    md += [f"> ⚠️ {w}" for w in warnings] + ([""] if warnings else [])
+    md += ["## Jobs", "", table.to_markdown(index=False), ""]
+    for s in sections:
+        md += [f"## {s['title']}", "", s["text"], ""]
+        if s["table"] is not None:
+            md += [s["table"].to_markdown(index=False), ""]
+        md += [f"![{s['title']}]({s['file']})", ""]
+    if images:
+        md += ["## Images", ""] + [f"![{i['caption']}]({i['file']})  \n*{i['caption']}*\n" for i in images]
+    md += ["## Environment", "", environment.to_markdown(), ""]
+    (out / "report.md").write_text("\n".join(md))
+
+    html_table = lambda df, index=False: Markup(df.to_html(index=index, border=0, escape=True, na_rep="–"))
+    for s in sections:
+        s["table_html"] = html_table(s["table"]) if s["table"] is not None else ""
+    (out / "index.html").write_text(HTML.render(
+        title=title, subtitle=subtitle, warnings=warnings, jobs_html=html_table(table), sections=sections,
+        images=images, environment_html=html_table(environment, index=True)))
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="raybench-report", description=__doc__)
+    parser.add_argument("directories", nargs="+", metavar="DIR", help="raybench output directories")
+    parser.add_argument("-o", "--out", required=True, help="report directory")
+    parser.add_argument("--reference", default="embree", help="accelerator the speed-ups are relative to")
+    parser.add_argument("--title", help="report title")
+    args = parser.parse_args(argv)
+    try:
+        out = build_report(args.directories, args.out, args.reference, args.title)
+    except ResultsError as e:
+        print(f"raybench-report: error: {e}", file=sys.stderr)
+        return 2
+    print(f"report: {out / 'index.html'} (and report.md)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
