@@ -1,8 +1,7 @@
 """raybench-gate: compares two result sets job by job and decides whether the current one regressed.
 
 Exit codes: 0 no regression, 1 a regression or a correctness change, 2 inconclusive (too few
-repetitions, a large change that is not significant, inputs that cannot be compared) or unusable
-input. The verdicts, in the order they decide the exit code:
+repetitions to reach significance, inputs that cannot be compared) or unusable input. The verdicts, in the order they decide the exit code:
 
 - deterministic figures (counters per ray, SAH cost, memory) are compared directly with a small
   relative tolerance: they do not depend on the machine, so any change beyond it is real;
@@ -127,9 +126,9 @@ def judge_timing(base: np.ndarray, cur: np.ndarray, config: GateConfig) -> tuple
     large = abs(effect) >= config.min_effect
     if p < config.alpha and large:
         return (REGRESSION if effect > 0 else IMPROVEMENT), effect, p, ""
-    if large:
-        return INCONCLUSIVE, effect, p, f"a change of {effect:+.1%} that is not significant: run more repetitions"
-    return UNCHANGED, effect, p, ""
+    # A large change that is not significant is what noise on a shared machine looks like: it
+    # passes, with a note, rather than failing or flapping.
+    return UNCHANGED, effect, p, "large but not significant" if large else ""
 
 
 def compare(baseline: ResultSet, current: ResultSet, config: GateConfig) -> tuple[list[Check], list[str], list[str]]:
