@@ -263,6 +263,7 @@ def markdown(checks: list[Check], only_base: list[str], only_cur: list[str], war
         cell = lambda f: (by_figure[f].change or by_figure[f].verdict) if f in by_figure else "–"
         rows.append([job,
                      f"{timing.baseline} → {timing.current} ({timing.change}, p={timing.p_value})"
+                     + (f": {timing.note}" if timing.note else "")
                      if timing and timing.change else (timing.note if timing else ""),
                      cell("node_visits per ray"), cell("prim_tests per ray"), cell("memory bytes"),
                      "changed" if "checksum" in by_figure and by_figure["checksum"].verdict == CORRECTNESS else "same",
