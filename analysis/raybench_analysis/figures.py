@@ -21,9 +21,11 @@ from scipy.optimize import nnls  # noqa: E402
 DPI = 110
 
 
-def _log_axis(axis) -> None:
-    """A log-scale axis labelled with plain numbers (0.5, 1, 2, 5, 10) instead of powers of ten."""
-    axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+def _log_axis(axis, low: float, high: float) -> None:
+    """A log-scale axis labelled with plain numbers (0.5, 1, 2, 5, 10), or powers of ten alone
+    when it spans more than a few decades."""
+    subs = (1.0,) if high / low > 300 else (1.0, 2.0, 5.0)
+    axis.set_major_locator(LogLocator(base=10, subs=subs))
     axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     axis.set_minor_formatter(NullFormatter())
 
@@ -69,7 +71,7 @@ def _finish_dot_axes(ax, labels: list[str], low: float, high: float):
     ax.set_ylim(len(labels) - 0.5, -0.5)
     ax.set_xscale("log")
     ax.set_xlim(low / 1.6, high * 1.6)
-    _log_axis(ax.xaxis)
+    _log_axis(ax.xaxis, low, high)
     ax.grid(axis="x", which="both", alpha=0.3)
     ax.grid(axis="y", alpha=0.15)
 
@@ -106,7 +108,7 @@ def throughput(jobs: pd.DataFrame, runs: list[str], out_dir: Path) -> str | None
     for ax, key in zip(axes, keys):
         part = _facet(timed, key)
         _dots(ax, part, "mrays_median", "mrays_min", "mrays_max", runs)
-        ax.set_title(_facet_title(part.iloc[0]), fontsize=9)
+        ax.set_title(_facet_title(part.loc[part["rays"].idxmax()]), fontsize=9)
         ax.set_xlabel("Mrays/s (log scale)")
     fig.suptitle("Throughput per accelerator: median over repetitions, whiskers min–max", y=1.0)
     fig.tight_layout()
@@ -123,7 +125,7 @@ def speedup(speedups: pd.DataFrame, runs: list[str], reference: str, out_dir: Pa
         part = _facet(speedups, key)
         _dots(ax, part, "speedup_median", "speedup_min", "speedup_max", runs)
         ax.axvline(1.0, color="black", linewidth=0.8, linestyle="--")
-        ax.set_title(_facet_title(part.iloc[0]), fontsize=9)
+        ax.set_title(_facet_title(part.loc[part["rays"].idxmax()]), fontsize=9)
         ax.set_xlabel(f"speed-up over {reference} (×, log scale)")
     fig.suptitle(f"Speed-up relative to {reference} in the same run: per repetition, median and min–max; "
                  f"dashed line = {reference}", y=1.0)
@@ -138,15 +140,15 @@ def loglog_slope(x: np.ndarray, y: np.ndarray) -> float:
 
 
 def scaling(jobs: pd.DataFrame, out_dir: Path) -> tuple[str | None, pd.DataFrame]:
-    """Build time and memory against primitive count, for accelerators measured at three or more
-    sizes spanning at least a factor of four; returns the figure and the fitted slopes."""
+    """Build time and memory against primitive count, per accelerator and scene family (a
+    generator or mesh at several sizes), where it was measured at three or more sizes spanning at
+    least a factor of four; returns the figure and the fitted slopes."""
     # One build per scene and accelerator, whatever the workloads.
     builds = (jobs[jobs["status"].isin(["ok", "mismatch"])]
               .groupby(["run", "label", "scene", "scene_params", "primitives"], as_index=False)
               .agg(build_ms=("build_ms", "median"), memory_bytes=("memory_bytes", "median")))
-    slopes = []
-    series = []
-    for (run, label), part in builds.groupby(["run", "label"], sort=False):
+    slopes, series = [], []
+    for (run, label, scene), part in builds.groupby(["run", "label", "scene"], sort=False):
         part = part.groupby("primitives", as_index=False)[["build_ms", "memory_bytes"]].median()
         if part["primitives"].nunique() < 3 or part["primitives"].max() < 4 * part["primitives"].min():
             continue
@@ -154,44 +156,47 @@ def scaling(jobs: pd.DataFrame, out_dir: Path) -> tuple[str | None, pd.DataFrame
         for column in ["build_ms", "memory_bytes"]:
             ok = part[part[column] > 0]
             fits[column] = loglog_slope(ok["primitives"], ok[column]) if len(ok) >= 3 else math.nan
-        slopes.append({"result set": run, "accelerator": label, "sizes": len(part),
+        slopes.append({"result set": run, "accelerator": label, "scene": scene, "sizes": len(part),
                        "primitives": f"{int(part['primitives'].min()):,}–{int(part['primitives'].max()):,}",
                        "build-time slope": fits["build_ms"], "memory slope": fits["memory_bytes"]})
-        series.append((run, label, part, fits))
+        series.append((run, label, scene, part, fits))
     if not series:
         return None, pd.DataFrame()
     runs = list(dict.fromkeys(s[0] for s in series))
+    scenes = list(dict.fromkeys(s[2] for s in series))
     colors = _colors(list(dict.fromkeys(s[1] for s in series)))
     fig, (ax_build, ax_memory) = plt.subplots(1, 2, figsize=(11, 4.2))
-    for run, label, part, fits in series:
-        style = ["-o", "--s", ":^"][runs.index(run) % 3]
-        name = label if len(runs) == 1 else f"{label} [{run}]"
+    for run, label, scene, part, fits in series:
+        style = ["-o", "--s", ":^"][(runs.index(run) * len(scenes) + scenes.index(scene)) % 3]
+        name = label + (f" on {scene}" if len(scenes) > 1 else "") + (f" [{run}]" if len(runs) > 1 else "")
         for ax, column, scale in [(ax_build, "build_ms", 1.0), (ax_memory, "memory_bytes", 1 / 2**20)]:
             ok = part[part[column] > 0]
             if len(ok) >= 3:
                 ax.plot(ok["primitives"], ok[column] * scale, style, color=colors[label], markersize=4,
                         label=f"{name}: slope {fits[column]:.2f}")
-    lo, hi = builds["primitives"].min(), builds["primitives"].max()
+    lo = min(s[3]["primitives"].min() for s in series)
+    hi = max(s[3]["primitives"].max() for s in series)
     for ax in (ax_build, ax_memory):
         ax.set_xscale("log")
         ax.set_yscale("log")
-        _log_axis(ax.yaxis)
         ax.set_xlabel("primitives (log scale)")
         ax.grid(which="both", alpha=0.3)
-        # Guides through the lowest curve's left end: what O(N) and O(N²) look like here.
-        lines = [l for l in ax.get_lines()]
+        lines = ax.get_lines()
         if lines:
-            y0 = min(l.get_ydata()[0] for l in lines)
+            # Guides through the lowest curve's left end: what O(N) and O(N²) look like here.
+            y0 = min(line.get_ydata()[0] for line in lines)
+            top = max(line.get_ydata().max() for line in lines)
             xs = np.array([lo, hi])
             ax.plot(xs, y0 * xs / lo, color="grey", linewidth=0.8, linestyle=(0, (1, 2)), label="∝ N (slope 1)")
             ax.plot(xs, y0 * (xs / lo) ** 2, color="grey", linewidth=0.8, linestyle="-.", label="∝ N² (slope 2)")
-            ax.set_ylim(bottom=y0 / 3, top=max(l.get_ydata().max() for l in lines) * 3)
+            ax.set_ylim(y0 / 3, top * 3)
+            _log_axis(ax.yaxis, y0 / 3, top * 3)
         ax.legend(fontsize=8)
     ax_build.set_ylabel("build time (ms, log scale)")
     ax_build.set_title("Build time against primitive count")
     ax_memory.set_ylabel("memory (MiB, log scale)")
     ax_memory.set_title("Memory against primitive count")
-    fig.suptitle("Scaling: least-squares slopes on log–log axes (1 ≈ linear, 2 = quadratic)")
+    fig.suptitle("Scaling: least-squares slopes on log–log axes (1 = linear, N log N slightly above, 2 = quadratic)")
     fig.tight_layout()
     return _save(fig, out_dir, "scaling.png"), pd.DataFrame(slopes)
 
@@ -221,7 +226,7 @@ def work_per_ray(jobs: pd.DataFrame, runs: list[str], out_dir: Path) -> str | No
                     label=COUNTER_NAMES[counter])
         _finish_dot_axes(ax, [name for name, _ in rows], min(values), max(values))
         ax.set_xlabel("operations per ray (log scale)")
-        ax.set_title(_facet_title(part.iloc[0]), fontsize=9)
+        ax.set_title(_facet_title(part.loc[part["rays"].idxmax()]), fontsize=9)
     fig.suptitle("Work per ray from the counted pass (accelerators with counters)", y=1.0)
     fig.tight_layout()
     handles, labels = axes[0].get_legend_handles_labels()
@@ -231,61 +236,70 @@ def work_per_ray(jobs: pd.DataFrame, runs: list[str], out_dir: Path) -> str | No
 
 def fit_cost_model(jobs: pd.DataFrame) -> pd.DataFrame:
     """Per accelerator (and result set): time per ray ≈ C_T · traversal steps + C_I · primitive
-    tests, fitted by non-negative least squares over its jobs (Havran's and MacDonald and Booth's
-    model, with measured counts instead of surface-area estimates)."""
+    tests, fitted by non-negative least squares over its jobs: Havran's and MacDonald and Booth's
+    model, with measured counts in place of surface-area estimates. Steps are node visits plus
+    cells visited; time is wall time × threads per ray (core-ns), so thread counts compare."""
     rows = []
     for (run, label), part in jobs.groupby(["run", "label"], sort=False):
         part = part[part["core_ns_per_ray"].notna() & part["prim_tests_per_ray"].notna()]
         if len(part) < 3:
             continue
-        steps = part["node_visits_per_ray"].fillna(0) + part["cells_visited_per_ray"].fillna(0)
-        tests = part["prim_tests_per_ray"].fillna(0)
+        terms = {"C_T": part["node_visits_per_ray"].fillna(0) + part["cells_visited_per_ray"].fillna(0),
+                 "C_I": part["prim_tests_per_ray"].fillna(0)}
+        columns = [c for c, v in terms.items() if v.gt(0).any()]
+        x = np.column_stack([terms[c].to_numpy(dtype=float) for c in columns])
         y = part["core_ns_per_ray"].to_numpy(dtype=float)
-        columns = [c for c, v in (("C_T", steps), ("C_I", tests)) if v.gt(0).any()]
-        x = np.column_stack([{"C_T": steps, "C_I": tests}[c].to_numpy(dtype=float) for c in columns])
-        # Relative errors matter, not absolute ones: weight each job by 1/time so a slow job
-        # does not dominate the fit.
-        coefficients, _ = nnls(x / y[:, None], np.ones_like(y))
+        coefficients, _ = nnls(x, y)
         predicted = x @ coefficients
-        log_residual = np.log(y) - np.log(np.maximum(predicted, 1e-12))
-        ss_res = float(np.sum((y - predicted) ** 2))
         ss_tot = float(np.sum((y - y.mean()) ** 2))
         constants = dict(zip(columns, coefficients))
         rows.append({"run": run, "accelerator": label, "jobs": len(part),
                      "C_T (ns/step)": constants.get("C_T", math.nan), "C_I (ns/test)": constants.get("C_I", math.nan),
-                     "R²": 1 - ss_res / ss_tot if ss_tot > 0 else math.nan,
-                     "median error": float(np.median(np.abs(np.expm1(log_residual)))),
-                     "measured": y, "predicted": predicted})
+                     "R²": 1 - float(np.sum((y - predicted) ** 2)) / ss_tot if ss_tot > 0 else math.nan,
+                     "median error": float(np.median(np.abs(predicted / y - 1))),
+                     "measured": y, "predicted": predicted,
+                     "workload": part["workload"].to_numpy(), "scene": part["scene"].to_numpy()})
     return pd.DataFrame(rows)
 
 
 def cost_model(fits: pd.DataFrame, out_dir: Path) -> str | None:
     if fits.empty:
         return None
-    fig, ax = plt.subplots(figsize=(6.4, 5.2))
-    colors = _colors(list(dict.fromkeys(fits["accelerator"])))
+    fig, axes = _facets(len(fits), width=4.6, height=4.2)
     runs = list(dict.fromkeys(fits["run"]))
-    all_values = []
-    for _, f in fits.iterrows():
-        name = f["accelerator"] if len(runs) == 1 else f"{f['accelerator']} [{f['run']}]"
-        ct = "–" if math.isnan(f["C_T (ns/step)"]) else f"{f['C_T (ns/step)']:.2g}"
-        ax.scatter(f["predicted"], f["measured"], color=colors[f["accelerator"]], s=22,
-                   marker="osD^v"[runs.index(f["run"]) % 5],
-                   label=f"{name}: C_T={ct} ns, C_I={f['C_I (ns/test)']:.2g} ns, R²={f['R²']:.2f}")
-        all_values += list(f["predicted"]) + list(f["measured"])
-    positive = [v for v in all_values if v > 0]
-    lo, hi = min(positive) / 1.5, max(positive) * 1.5
-    ax.plot([lo, hi], [lo, hi], color="grey", linewidth=0.8, linestyle="--", label="measured = predicted")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    _log_axis(ax.xaxis)
-    _log_axis(ax.yaxis)
-    ax.set_xlim(lo, hi)
-    ax.set_ylim(lo, hi)
-    ax.set_xlabel("predicted: C_T · traversal steps + C_I · primitive tests (core-ns per ray)")
-    ax.set_ylabel("measured median time (core-ns per ray)")
-    ax.set_title("Cost model per accelerator, one point per job")
-    ax.grid(which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left")
+    workloads = list(dict.fromkeys(w for f in fits["workload"] for w in f))
+    scenes = list(dict.fromkeys(sc for f in fits["scene"] for sc in f))
+    colors = _colors(workloads)
+    for ax, (_, f) in zip(axes, fits.iterrows()):
+        for workload in workloads:
+            for k, scene in enumerate(scenes):
+                pick = (f["workload"] == workload) & (f["scene"] == scene)
+                if pick.any():
+                    ax.scatter(f["predicted"][pick], f["measured"][pick], color=colors[workload], s=24,
+                               marker="osD^v<>"[k % 7], label=f"{workload} on {scene}")
+        values = np.concatenate([f["predicted"], f["measured"]])
+        lo, hi = values[values > 0].min() / 1.5, values.max() * 1.5
+        ax.plot([lo, hi], [lo, hi], color="grey", linewidth=0.8, linestyle="--", label="measured = predicted")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlim(lo, hi)
+        ax.set_ylim(lo, hi)
+        _log_axis(ax.xaxis, lo, hi)
+        _log_axis(ax.yaxis, lo, hi)
+        ax.grid(which="both", alpha=0.3)
+        ct = "–" if math.isnan(f["C_T (ns/step)"]) else f"{f['C_T (ns/step)']:.3g}"
+        ci = "–" if math.isnan(f["C_I (ns/test)"]) else f"{f['C_I (ns/test)']:.3g}"
+        ax.set_title(f"{f['accelerator']}" + (f" [{f['run']}]" if len(runs) > 1 else "") +
+                     f": C_T = {ct} ns/step, C_I = {ci} ns/test\n"
+                     f"R² = {f['R²']:.2f}, median error {f['median error']:.0%}, {f['jobs']} jobs", fontsize=9)
+        ax.set_xlabel("predicted (core-ns per ray)")
+        ax.set_ylabel("measured median (core-ns per ray)")
+    handles, labels = {}, {}
+    for ax in axes:
+        for h, l in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(l, h)
+    fig.suptitle("Cost model per accelerator: time per ray ≈ C_T · traversal steps + C_I · primitive tests", y=1.0)
     fig.tight_layout()
+    fig.legend(list(handles.values()), list(handles), loc="upper center", bbox_to_anchor=(0.5, 0.0),
+               ncol=min(4, len(handles)), frameon=False, fontsize=8)
     return _save(fig, out_dir, "cost_model.png")
