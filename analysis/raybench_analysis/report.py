@@ -62,7 +62,8 @@ def job_table(jobs: pd.DataFrame, speedups: pd.DataFrame, reference: str, severa
     table = jobs.merge(speedups[key + ["speedup_median"]], on=key, how="left") if not speedups.empty else \
         jobs.assign(speedup_median=np.nan)
     out = pd.DataFrame({
-        "scene": table["scene"], "workload": table["workload"], "accelerator": table["label"],
+        "scene": table["scene"], "primitives": table["primitives"].map(lambda v: f"{int(v):,}"),
+        "workload": table["workload"], "accelerator": table["label"],
         "threads": table["threads"], "rays": table["rays"].map(lambda v: f"{int(v):,}"),
         "Mrays/s (median)": table["mrays_median"].map(_number),
         "min–max": [f"{_number(a)}–{_number(b)}" if not math.isnan(a) else "–"
@@ -107,7 +108,9 @@ SECTIONS = [
     ("work_per_ray", "Work per ray", "Totals of the counted pass divided by the rays traced."),
     ("cost_model", "Cost model", "Time per ray ≈ C_T · traversal steps (node visits + cells visited) + C_I · "
                                  "primitive tests (Havran; MacDonald and Booth), fitted per accelerator by "
-                                 "non-negative least squares over its jobs, weighted by relative error."),
+                                 "non-negative least squares over its jobs. Time is core-ns per ray (wall time × "
+                                 "threads); where the fit is poor, the cost of a step differs between workloads "
+                                 "(coherent primary rays stay in cache, diffuse rays do not)."),
 ]
 
 HTML = jinja2.Template("""<!doctype html>
@@ -156,10 +159,12 @@ def build_report(directories: list[str], out: str | Path, reference: str = "embr
     files["scaling"], slopes = figures.scaling(jobs, figure_dir)
     fits = figures.fit_cost_model(jobs)
     files["cost_model"] = figures.cost_model(fits, figure_dir)
-    tables = {"scaling": slopes.round(2) if not slopes.empty else None}
+    single = len(runs) == 1
+    tables = {"scaling": (slopes.drop(columns=["result set"] if single else []).round(2)
+                          if not slopes.empty else None)}
     if not fits.empty:
-        shown = fits.drop(columns=["measured", "predicted"]).rename(columns={"run": "result set"})
-        if len(runs) == 1:
+        shown = fits.drop(columns=["measured", "predicted", "workload", "scene"]).rename(columns={"run": "result set"})
+        if single:
             shown = shown.drop(columns=["result set"])
         tables["cost_model"] = shown.assign(**{c: shown[c].map(lambda v: _number(v, 3))
                                                for c in ["C_T (ns/step)", "C_I (ns/test)", "R²"]},

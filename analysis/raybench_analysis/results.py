@@ -77,7 +77,7 @@ def _read_csv(path: Path) -> pd.DataFrame:
         )
     # A line cut short (a copy interrupted, a disk full) leaves its last fields missing, which
     # pandas fills with NaN; every field raybench writes is present, if empty.
-    short = table[CONTRACT_COLUMNS].isna().any(axis=1)
+    short = table.isna().any(axis=1)
     if short.any():
         line = int(np.flatnonzero(short.to_numpy())[0]) + 2
         raise ResultsError(f"{path}: line {line} has fewer fields than the header: the file is truncated")
