@@ -507,7 +507,8 @@ int merge_suite_results(const MergeOptions& opt) {
     if (!missing.empty()) {
         std::string list;
         for (size_t s : missing) list += (list.empty() ? "" : ", ") + std::to_string(s);
-        warnings.push_back("shards " + list + " of " + std::to_string(count) + " are missing: the results are incomplete");
+        warnings.push_back((missing.size() == 1 ? "shard " + list + " is" : "shards " + list + " are") + " missing (of " +
+                           std::to_string(count) + "): the results are incomplete");
     }
 
     fs::create_directories(out);
