@@ -61,10 +61,11 @@ class GateConfig:
             if key not in known:
                 raise ResultsError(f"{path}: unknown key {key!r} (known: {', '.join(known)})")
             default = getattr(config, key)
-            if isinstance(default, list) != isinstance(value, list) or (
-                not isinstance(default, list) and not isinstance(value, (type(default), int))
+            expected = (int, float) if isinstance(default, float) else type(default)
+            if not isinstance(value, expected) or isinstance(value, bool) or (
+                isinstance(value, list) and not all(isinstance(v, str) for v in value)
             ):
-                raise ResultsError(f"{path}: {key} must be like {default!r}")
+                raise ResultsError(f"{path}: {key} must be like {default!r}, not {value!r}")
             setattr(config, key, type(default)(value))
         return config
 

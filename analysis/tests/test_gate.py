@@ -128,3 +128,10 @@ def test_timing_verdicts():
     # Too few repetitions for the test to reach alpha at all: inconclusive, whatever the data.
     assert judge_timing(base[:4], [x * 2 for x in base[:4]], config)[0] == gate.INCONCLUSIVE
     assert min_p_value(5, 5) < config.alpha < min_p_value(4, 4)
+
+
+def test_the_ci_gate_config_loads():
+    from pathlib import Path
+
+    config = GateConfig.load(str(Path(__file__).parents[2] / "bench" / "ci.gate.toml"))
+    assert config.reference == "embree" and config.min_reps == 5 and config.external == []
