@@ -274,6 +274,8 @@ Suite load_suite(const std::string& path) {
 
     const toml::array* groups = root.get_as<toml::array>("group");
     if (!groups || groups->empty()) top.fail("at least one [[group]] is required");
+    std::vector<std::string_view> group_keys = {"name", "scenes", "accels", "workloads"};
+    group_keys.insert(group_keys.end(), kSettingKeys.begin(), kSettingKeys.end());
     std::map<std::string, std::string> job_owner;  // job key -> group, to refuse duplicates
     size_t index = 0;
     for (size_t g = 0; g < groups->size(); ++g) {
@@ -281,31 +283,31 @@ Suite load_suite(const std::string& path) {
         const std::string where = "[[group]] " + std::to_string(g + 1);
         if (!table) top.fail((*groups)[g], where + " must be a table");
         const TableReader in(*table, path, where);
-        std::vector<std::string_view> keys = {"name", "scenes", "accels", "workloads"};
-        keys.insert(keys.end(), kSettingKeys.begin(), kSettingKeys.end());
-        in.allow_only(keys);
+        in.allow_only(group_keys);
         RunSettings s = defaults;
         read_settings(in, s);
         const std::string name = in.text("name").value_or("group " + std::to_string(g + 1));
         const auto scenes = in.texts("scenes"), accels = in.texts("accels"), workloads = in.texts("workloads");
         if (!scenes || !accels || !workloads) in.fail("'scenes', 'accels' and 'workloads' are required");
+        std::vector<std::string> canonical_accels;  // name:params with every default, as in results.csv
         try {
             for (const std::string& sc : *scenes) check_scene_spec(sc);
             for (const std::string& w : *workloads) {
                 check_workload_spec(w);
                 if (parse_spec(w).name == "file") read_rays(parse_spec(w).args);
             }
-            for (const std::string& a : *accels) create_accelerator(a);
+            for (const std::string& a : *accels) {
+                const CreatedAccelerator created = create_accelerator(a);
+                canonical_accels.push_back(created.name + ":" + created.params);
+            }
         } catch (const InputError& e) {
             in.fail(e.what());
         }
         for (int threads : s.threads)
             for (const std::string& scene : *scenes) {
-                for (const std::string& a : *accels)
+                for (const std::string& a : canonical_accels)
                     for (const std::string& w : *workloads) {
-                        const CreatedAccelerator created = create_accelerator(a);
-                        const std::string key = scene + " | " + created.name + ":" + created.params + " | " + w +
-                                                " | threads " + std::to_string(threads);
+                        const std::string key = scene + " | " + a + " | " + w + " | threads " + std::to_string(threads);
                         const auto [it, fresh] = job_owner.emplace(key, name);
                         if (!fresh) in.fail("job " + key + " is also in group '" + it->second + "'");
                     }

@@ -154,9 +154,7 @@ def compare(baseline: ResultSet, current: ResultSet, config: GateConfig) -> tupl
         c = cur_jobs[key]
         name = key_text[key]
         b0, c0 = b.iloc[0], c.iloc[0]
-        if b0["status"] not in TIMED_STATUSES or c0["status"] not in TIMED_STATUSES or (
-            b0["status"] == "ok" and c0["status"] == "mismatch"
-        ):
+        if b0["status"] != c0["status"] or b0["status"] not in TIMED_STATUSES:
             checks.append(_status_check(name, b0, c0))
             continue
         if b0["scene_hash"] != c0["scene_hash"]:
@@ -185,16 +183,18 @@ def _deterministic_checks(name: str, b0: pd.Series, c0: pd.Series, config: GateC
     checks = []
     same_rays = b0["rays"] == c0["rays"]
     if not same_rays:
-        note = "different ray samples (timing-dependent sampling): checksum not comparable"
-        checks.append(Check(name, "checksum", NOT_JUDGED, b0["checksum"], c0["checksum"], note=note))
+        # A pass too slow to trace whole traces a sample whose size a timing probe decides.
+        note = "different ray samples (a slow pass was sampled): answers and counters not comparable"
+        checks.append(Check(name, "checksum", NOT_JUDGED, b0["checksum"], c0["checksum"], "sampled, not compared",
+                            note=note))
     elif b0["checksum"] != c0["checksum"]:
         external = b0["accel"] in config.external
         hits = f"hits {int(b0['hits'])} → {int(c0['hits'])}"
         checks.append(Check(name, "checksum", NOT_JUDGED if external else CORRECTNESS, b0["checksum"], c0["checksum"],
-                            note=(f"{hits}; an external engine's answers, reported only" if external
+                            "changed", note=(f"{hits}; an external engine's answers, reported only" if external
                                   else f"the answers changed on the same rays ({hits})")))
     figures = [(f"{c} per ray", b0[c] / b0["rays"], c0[c] / c0["rays"], config.counter_tolerance)
-               for c in PER_RAY_COUNTERS if c != "mailbox_skips" and b0["rays"] > 0 and c0["rays"] > 0]
+               for c in PER_RAY_COUNTERS if c != "mailbox_skips" and same_rays and b0["rays"] > 0]
     figures += [("SAH cost", b0["sah_cost"], c0["sah_cost"], config.counter_tolerance),
                 ("memory bytes", b0["memory_bytes"], c0["memory_bytes"], config.memory_tolerance)]
     for figure, base, cur, tolerance in figures:
@@ -267,7 +267,7 @@ def markdown(checks: list[Check], only_base: list[str], only_cur: list[str], war
                      + (f": {timing.note}" if timing.note else "")
                      if timing and timing.change else (timing.note if timing else ""),
                      cell("node_visits per ray"), cell("prim_tests per ray"), cell("memory bytes"),
-                     "changed" if "checksum" in by_figure and by_figure["checksum"].verdict == CORRECTNESS else "same",
+                     by_figure["checksum"].change if "checksum" in by_figure else "same",
                      f"{ICON[worst]} {worst}"])
     out += ["### All jobs", "",
             _table(rows, ["job", f"time / {config.reference}", "node visits/ray", "prim tests/ray", "memory",

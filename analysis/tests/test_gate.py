@@ -135,3 +135,24 @@ def test_the_ci_gate_config_loads():
 
     config = GateConfig.load(str(Path(__file__).parents[2] / "bench" / "ci.gate.toml"))
     assert config.reference == "embree" and config.min_reps == 5 and config.external == []
+
+
+def test_a_fixed_mismatch_is_an_improvement(tmp_path, capsys):
+    code = run_gate(tmp_path, synthetic.rows(seed=1, status={"bvh": "mismatch"},
+                                             checksums={("bvh", "primary"): "wrong", ("bvh", "shadow"): "wrong"}),
+                    synthetic.rows(seed=2))
+    out = capsys.readouterr().out
+    assert code == 0, out
+    assert any("improvement" in f and "status" in f and "bvh" in f for f in findings(out))
+
+
+def test_sampled_passes_are_not_compared_by_answers_or_counters(tmp_path, capsys):
+    current = synthetic.rows(seed=2, counters={"bvh": 1.1}, checksums={("bvh", "primary"): "other sample"})
+    for row in current:
+        if row["accel"] == "bvh" and row["workload"] == "primary":
+            row["rays"] = synthetic.RAYS // 2
+    code = run_gate(tmp_path, synthetic.rows(seed=1), current)
+    out = capsys.readouterr().out
+    assert code == 1  # the shadow rays, traced whole, still show the rise in node visits
+    assert "sampled, not compared" in out
+    assert not any("primary" in f and ("node_visits" in f or "correctness" in f) for f in findings(out))
