@@ -177,11 +177,9 @@ def job_summary(rows: pd.DataFrame) -> pd.DataFrame:
     rows = rows.copy()
     rows["core_ns_per_ray"] = rows["trace_ms"] * 1e6 * rows["threads"] / rows["rays"].where(rows["rays"] > 0)
     aggregations = {
-        "label": "first", "primitives": "first", "rays": "first", "query": "first", "build_ms": "first",
-        "memory_bytes": "first", "hits": "first", "checksum": "first", "status": "first", "message": "first",
-        "mismatches": "first", "sah_cost": "first", "scene_hash": "first", "reps": ("rep", "count"),
-        "mrays_median": ("mrays_per_s", "median"), "mrays_min": ("mrays_per_s", "min"),
-        "mrays_max": ("mrays_per_s", "max"), "trace_ms_median": ("trace_ms", "median"),
+        "label": "first", "primitives": "first", "rays": "first", "build_ms": "first", "memory_bytes": "first",
+        "status": "first", "message": "first", "mrays_median": ("mrays_per_s", "median"),
+        "mrays_min": ("mrays_per_s", "min"), "mrays_max": ("mrays_per_s", "max"),
         "core_ns_per_ray": ("core_ns_per_ray", "median"),
     }
     for counter in PER_RAY_COUNTERS:
