@@ -147,6 +147,7 @@ def compare(baseline: ResultSet, current: ResultSet, config: GateConfig) -> tupl
     cur_jobs = {k: g for k, g in current.rows.groupby(JOB_KEY, sort=False, dropna=False)}
     only_base = [key_text[k] for k in base_jobs if k not in cur_jobs]
     only_cur = [key_text[k] for k in cur_jobs if k not in base_jobs]
+    new_rays = _contexts_with_new_rays(base_jobs, cur_jobs, config)
 
     for key, b in base_jobs.items():
         if key not in cur_jobs:
@@ -161,9 +162,35 @@ def compare(baseline: ResultSet, current: ResultSet, config: GateConfig) -> tupl
             checks.append(Check(name, "scene", NOT_COMPARABLE, b0["scene_hash"], c0["scene_hash"],
                                 note="the scene's content changed: refresh the baseline"))
             continue
+        if _context(key) in new_rays:
+            checks.append(Check(name, "rays", NOT_COMPARABLE, b0["checksum"], c0["checksum"], "changed",
+                                note=f"every accelerator's answers changed, {config.reference}'s too: the rays "
+                                     f"changed (a workload generator changed): refresh the baseline"))
+            continue
         checks.extend(_deterministic_checks(name, b0, c0, config))
         checks.append(_timing_check(name, b0, ratios["baseline"].get(key), ratios["current"].get(key), config))
     return checks, only_base, only_cur
+
+
+def _context(key: tuple) -> tuple:
+    """A job's key without its accelerator: the scene, workload and threads it shares with others."""
+    return tuple(v for column, v in zip(JOB_KEY, key) if column not in ("accel", "params"))
+
+
+def _contexts_with_new_rays(base_jobs: dict, cur_jobs: dict, config: GateConfig) -> set[tuple]:
+    """Scenes x workloads whose rays themselves changed. One accelerator's answers changing is a
+    correctness change; every accelerator's at once, the reference engine's too (it shares no code
+    with ours but the rays), means the workload did."""
+    changed: dict[tuple, dict[str, bool]] = {}
+    for key, b in base_jobs.items():
+        c = cur_jobs.get(key)
+        if c is None:
+            continue
+        b0, c0 = b.iloc[0], c.iloc[0]
+        if b0["status"] in TIMED_STATUSES and c0["status"] in TIMED_STATUSES and b0["rays"] == c0["rays"]:
+            changed.setdefault(_context(key), {})[b0["accel"]] = b0["checksum"] != c0["checksum"]
+    return {context for context, by_accel in changed.items()
+            if len(by_accel) > 1 and all(by_accel.values()) and config.reference in by_accel}
 
 
 def _status_check(name: str, b0: pd.Series, c0: pd.Series) -> Check:

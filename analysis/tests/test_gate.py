@@ -156,3 +156,13 @@ def test_sampled_passes_are_not_compared_by_answers_or_counters(tmp_path, capsys
     assert code == 1  # the shadow rays, traced whole, still show the rise in node visits
     assert "sampled, not compared" in out
     assert not any("primary" in f and ("node_visits" in f or "correctness" in f) for f in findings(out))
+
+
+def test_new_rays_are_not_comparable_rather_than_a_correctness_change(tmp_path, capsys):
+    # A workload generator changed: every accelerator's answers on the shadow rays differ, Embree's too.
+    changed = {(accel, "shadow"): "new rays" for accel in synthetic.ACCELS}
+    code = run_gate(tmp_path, synthetic.rows(seed=1), synthetic.rows(seed=2, checksums=changed))
+    out = capsys.readouterr().out
+    assert code == 2, out
+    assert not any("correctness" in f for f in findings(out))
+    assert sum("the rays changed" in f for f in findings(out)) == 3
