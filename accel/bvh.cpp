@@ -278,7 +278,6 @@ void Bvh::traverse(const PreparedRay& r, Hit& hit, bool& found, S& stats) const 
             // would otherwise sit on the critical path of every step.
             prefetch_child(node, 0);
             prefetch_child(node, 1);
-            for (volatile int spin = 0; spin < 3; ++spin) {}  // THROWAWAY: slows every interior step
             float e0, e1;
             const int mask = boxes.test<ZeroDir>(node, cull, e0, e1);
             if (mask == 3) {
