@@ -210,7 +210,7 @@ int main(int argc, char** argv) {
     suite_opt.cache_dir = default_cache_dir();
     auto* suite_cmd = app.add_subcommand("suite", "run a suite file (a whole study, see bench/README.md), or a shard of it");
     suite_cmd->add_option("file", suite_opt.path, "suite file (TOML)")->required();
-    suite_cmd->add_option("--out", suite_opt.out_dir, "output directory")->required();
+    suite_cmd->add_option("--out", suite_opt.out_dir, "output directory (required unless --list)");
     suite_cmd->add_option("--shard", shard, "run share i of N (i counts from 0): the items whose index is i mod N")
         ->capture_default_str();
     suite_cmd->add_option("--cache", suite_opt.cache_dir, "ray cache directory")->capture_default_str();
@@ -251,6 +251,7 @@ int main(int argc, char** argv) {
         }
         if (*suite_cmd) {
             suite_opt.shard = parse_shard(shard);
+            if (suite_opt.out_dir.empty() && !suite_opt.list_only) throw InputError("suite: --out DIR is required");
             if (suite_no_cache) suite_opt.cache_dir.clear();
             for (int i = 0; i < argc; ++i) suite_opt.command_line += (i ? " " : "") + std::string(argv[i]);
             return run_suite(suite_opt);
