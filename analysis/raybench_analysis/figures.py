@@ -294,10 +294,10 @@ def cost_model(fits: pd.DataFrame, out_dir: Path) -> str | None:
                      f"R² = {f['R²']:.2f}, median error {f['median error']:.0%}, {f['jobs']} jobs", fontsize=9)
         ax.set_xlabel("predicted (core-ns per ray)")
         ax.set_ylabel("measured median (core-ns per ray)")
-    handles, labels = {}, {}
+    handles = {}  # label -> handle, once per label across the panels
     for ax in axes:
-        for h, l in zip(*ax.get_legend_handles_labels()):
-            handles.setdefault(l, h)
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(label, handle)
     fig.suptitle("Cost model per accelerator: time per ray ≈ C_T · traversal steps + C_I · primitive tests", y=1.0)
     fig.tight_layout()
     fig.legend(list(handles.values()), list(handles), loc="upper center", bbox_to_anchor=(0.5, 0.0),

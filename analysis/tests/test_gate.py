@@ -1,7 +1,5 @@
 """The gate on synthetic result sets whose effects are known."""
 
-import pytest
-
 from raybench_analysis import gate
 from raybench_analysis.gate import GateConfig, judge_timing, min_p_value
 
