@@ -57,4 +57,8 @@ def comparability_warnings(results: list[ResultSet]) -> list[str]:
                             f"{first.path} ({f.get('hostname')}, {f.get('cpu_model')}): compare ratios, not times")
         if identity(r, "build") != identity(first, "build") or identity(r, "libraries") != identity(first, "libraries"):
             warnings.append(f"{r.path} and {first.path} come from different builds (compiler, flags or libraries)")
+        commits = [x.manifest.get("git", {}).get("commit", "unknown")[:10] for x in (r, first)]
+        if commits[0] != commits[1]:
+            warnings.append(f"{r.path} and {first.path} were built from different commits ({commits[0]} vs "
+                            f"{commits[1]})")
     return warnings
