@@ -34,6 +34,7 @@ struct ResultRow {
     std::string message;
     std::string ray_kinds;  ///< the workload's rays by kind: primary=...;shadow=...
     std::optional<double> cost_bound;  ///< the lecture's naive bound in primitive tests
+    std::string rays_hash;  ///< identity of the workload's whole ray set (sampled passes trace part of it)
 };
 
 /// The header line, in column order.

@@ -186,6 +186,7 @@ void Runner::prepare(Job& job, const Reference& ref) {
     base.workload_params = ref.set.params;
     base.query = query_name(ref.set.query);
     base.ray_kinds = kinds_text(ref.set);
+    base.rays_hash = hex64(ref.set.hash);
     base.cost_bound = ref.set.cost_bound;
     base.build_ms = job.built->build_ms;
     base.memory_bytes = a.memory_bytes();

@@ -162,7 +162,11 @@ def compare(baseline: ResultSet, current: ResultSet, config: GateConfig) -> tupl
             checks.append(Check(name, "scene", NOT_COMPARABLE, b0["scene_hash"], c0["scene_hash"],
                                 note="the scene's content changed: refresh the baseline"))
             continue
-        if _context(key) in new_rays:
+        if b0["rays_hash"] and c0["rays_hash"] and b0["rays_hash"] != c0["rays_hash"]:
+            checks.append(Check(name, "rays", NOT_COMPARABLE, b0["rays_hash"], c0["rays_hash"], "changed",
+                                note="the workload's rays changed (rays_hash): refresh the baseline"))
+            continue
+        if _context(key) in new_rays:  # results without rays_hash: inferred from the answers
             checks.append(Check(name, "rays", NOT_COMPARABLE, b0["checksum"], c0["checksum"], "changed",
                                 note=f"every accelerator's answers changed, {config.reference}'s too: the rays "
                                      f"changed (a workload generator changed): refresh the baseline"))

@@ -23,12 +23,13 @@ CONTRACT_COLUMNS = [
 EXTENSION_COLUMNS = [
     "scene_params", "scene_hash", "workload_params", "query", "seed", "cells_visited",
     "mailbox_skips", "check_rays", "embree_disagreements", "nodes", "leaves", "max_depth",
-    "sah_cost", "structure", "message",
+    "sah_cost", "structure", "message", "ray_kinds", "cost_bound", "rays_hash",
 ]
 NUMERIC_COLUMNS = [
     "primitives", "rays", "threads", "rep", "build_ms", "memory_bytes", "trace_ms", "mrays_per_s",
     "hits", "node_visits", "leaf_visits", "prim_tests", "mismatches", "seed", "cells_visited",
     "mailbox_skips", "check_rays", "embree_disagreements", "nodes", "leaves", "max_depth", "sah_cost",
+    "cost_bound",
 ]
 # Columns that must hold a number on every row (timings only on rows whose status is ok or mismatch).
 ALWAYS_NUMERIC = ["primitives", "rays", "threads", "rep", "build_ms", "memory_bytes"]
@@ -92,7 +93,7 @@ def _typed(table: pd.DataFrame, path: Path) -> pd.DataFrame:
         if column not in table.columns:
             table[column] = ""
     for column in ["scene", "params", "accel", "workload", "scene_params", "workload_params", "checksum",
-                   "status", "scene_hash", "query", "structure", "message"]:
+                   "status", "scene_hash", "query", "structure", "message", "ray_kinds", "rays_hash"]:
         table[column] = table[column].fillna("").astype(str)
     bad_status = sorted(set(table["status"]) - STATUSES)
     if bad_status:

@@ -164,3 +164,18 @@ def test_new_rays_are_not_comparable_rather_than_a_correctness_change(tmp_path, 
     assert code == 2, out
     assert not any("correctness" in f for f in findings(out))
     assert sum("the rays changed" in f for f in findings(out)) == 3
+
+
+def test_a_changed_rays_hash_is_not_comparable(tmp_path, capsys):
+    # Results that carry rays_hash say directly that the rays changed, even where only one
+    # accelerator's answers did.
+    base, cur = synthetic.rows(seed=1), synthetic.rows(seed=2, checksums={("bvh", "primary"): "other"})
+    for row in base:
+        row["rays_hash"] = "00000000000000aa"
+    for row in cur:
+        row["rays_hash"] = "00000000000000bb" if row["workload"] == "primary" else "00000000000000aa"
+    code = run_gate(tmp_path, base, cur)
+    out = capsys.readouterr().out
+    assert code == 2, out
+    assert sum("rays_hash" in f for f in findings(out)) == 3
+    assert not any("correctness" in f for f in findings(out))
