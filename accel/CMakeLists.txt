@@ -13,6 +13,8 @@ add_library(rb_accel STATIC
   brute.cpp
   ${RB_BVH_SOURCES}
   embree_ref.cpp
+  grid_build.cpp
+  grid.cpp
   registry.cpp
 )
 target_link_libraries(rb_accel PUBLIC rb_core TBB::tbb PRIVATE embree rb_cgal)

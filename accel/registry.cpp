@@ -4,6 +4,7 @@
 #include "bvh.h"
 #include "cgal_aabb.h"
 #include "embree_ref.h"
+#include "grid.h"
 
 namespace rb {
 
@@ -28,6 +29,9 @@ const std::vector<AcceleratorInfo>& accelerator_registry() {
         {"cgal-aabb", "CGAL AABB_tree reference (triangles, static scenes)",
          "Alliez, Tayeb, Wormser, CGAL 3D Fast Intersection and Distance Computation",
          CgalAabbTree::schema(), factory<CgalAabbTree>()},
+        {"grid", "uniform grid, 3D-DDA, mailboxing",
+         "Fujimoto et al. 1986; Amanatides & Woo 1987 (3D-DDA); Cleary & Wyvill 1988 (resolution)",
+         Grid::schema(), factory<Grid>()},
     };
     return table;
 }
