@@ -15,6 +15,9 @@ add_library(rb_accel STATIC
   embree_ref.cpp
   grid_build.cpp
   grid.cpp
+  nested_grid.cpp
+  macro_grid.cpp
+  proximity_grid.cpp
   registry.cpp
 )
 target_link_libraries(rb_accel PUBLIC rb_core TBB::tbb PRIVATE embree rb_cgal)

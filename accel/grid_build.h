@@ -87,6 +87,7 @@ public:
         bool overlaps(const Bounds3f& cell) const;
     };
     Shape shape(uint32_t prim) const;
+    const Scene& scene() const { return scene_; }
 
 private:
     const Scene& scene_;

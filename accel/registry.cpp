@@ -5,6 +5,9 @@
 #include "cgal_aabb.h"
 #include "embree_ref.h"
 #include "grid.h"
+#include "macro_grid.h"
+#include "nested_grid.h"
+#include "proximity_grid.h"
 
 namespace rb {
 
@@ -32,6 +35,13 @@ const std::vector<AcceleratorInfo>& accelerator_registry() {
         {"grid", "uniform grid, 3D-DDA, mailboxing",
          "Fujimoto et al. 1986; Amanatides & Woo 1987 (3D-DDA); Cleary & Wyvill 1988 (resolution)",
          Grid::schema(), factory<Grid>()},
+        {"nested-grid", "recursive grids: crowded cells hold grids of their own; levels=2 is the two-level grid",
+         "Jevans & Wyvill 1989 (adaptive voxel subdivision); Kalojanov, Billeter, Slusallek 2011 (two-level grids)",
+         NestedGrid::schema(), factory<NestedGrid>()},
+        {"macro-grid", "uniform grid whose empty cells form boxes that a ray crosses in one step",
+         "Devillers 1989 (macro-regions)", MacroGrid::schema(), factory<MacroGrid>()},
+        {"proximity-grid", "uniform grid whose empty cells store the distance to the nearest geometry",
+         "Cohen & Sheffer 1994 (proximity clouds)", ProximityGrid::schema(), factory<ProximityGrid>()},
     };
     return table;
 }

@@ -1,0 +1,218 @@
+#include "nested_grid.h"
+
+#include <numeric>
+#include <optional>
+
+namespace rb {
+
+ParamSchema NestedGrid::schema() {
+    ParamSchema s = grid_schema("1");
+    s.push_back({"leaf_density", ParamType::Float, "2", "cells per primitive of a child grid", {}, 1e-4, 1e3});
+    s.push_back({"threshold", ParamType::Int, "8", "a cell with more references gets a child grid", {}, 1, 1e9});
+    s.push_back({"levels", ParamType::Int, "3", "grid levels including the top; 2: two-level grid", {}, 1, 8});
+    return s;
+}
+
+NestedGrid::NestedGrid(const Params& params) {
+    config_.grid = grid_config(params);
+    config_.leaf_density = params.get_float("leaf_density");
+    config_.threshold = uint32_t(params.get_int("threshold"));
+    config_.levels = uint32_t(params.get_int("levels"));
+}
+
+// Builds grids depth first. Each grid's cells are counted into a temporary GridCells, then
+// copied into the shared arrays, cell by cell, with crowded cells replaced by child grids.
+class NestedGrid::Builder {
+public:
+    Builder(NestedGrid& out, const Insertion& insertion, MemoryBudget& budget)
+        : out_(out), insertion_(insertion), budget_(budget) {}
+
+    /// Builds a grid with these planes over `prims` at `depth`; returns its index, or nothing when
+    /// a child grid would not separate its primitives.
+    std::optional<uint32_t> build(const std::array<std::vector<float>, 3>& planes, std::span<const uint32_t> prims, uint32_t depth) {
+        GridFrame frame;
+        for (int a = 0; a < 3; ++a) {
+            frame.planes[a] = planes[a].data();
+            frame.res[a] = int(planes[a].size()) - 1;
+            frame.scale[a] = cell_scale(planes[a].data(), frame.res[a]);
+        }
+        GridCells cells = fill_grid(frame, prims, insertion_, budget_, "nested grid cells");
+        const size_t scratch = (cells.offsets.size() + cells.refs.size()) * sizeof(uint32_t);
+        const uint32_t n = uint32_t(cells.offsets.size() - 1);
+        if (depth > 0) {
+            uint32_t most = 0;
+            for (uint32_t c = 0; c < n; ++c) most = std::max(most, cells.count(c));
+            if (2 * uint64_t(most) > prims.size()) {
+                budget_.release(scratch);
+                return std::nullopt;
+            }
+        }
+
+        const uint32_t index = uint32_t(out_.grids_.size());
+        Level level;
+        level.depth = depth;
+        level.first_cell = uint32_t(out_.cells_.size());
+        budget_.charge(n * sizeof(Cell) + (planes[0].size() + planes[1].size() + planes[2].size()) * sizeof(float),
+                       "nested grid cells");
+        for (int a = 0; a < 3; ++a) {
+            level.plane_offset[a] = uint32_t(out_.planes_.size());
+            out_.planes_.insert(out_.planes_.end(), planes[a].begin(), planes[a].end());
+        }
+        level.frame = frame;  // pointers refreshed once every grid is built
+        out_.grids_.push_back(level);
+        out_.cells_.resize(out_.cells_.size() + n);
+
+        for (int z = 0; z < frame.res[2]; ++z)
+            for (int y = 0; y < frame.res[1]; ++y)
+                for (int x = 0; x < frame.res[0]; ++x) {
+                    const uint32_t c = frame.cell_index(x, y, z);
+                    const uint32_t count = cells.count(c);
+                    const std::span<const uint32_t> list(cells.refs.data() + cells.offsets[c], count);
+                    std::optional<uint32_t> child;
+                    if (count > out_.config_.threshold && depth + 1 < out_.config_.levels && !covered(frame, x, y, z, list))
+                        child = build(child_planes(frame, x, y, z, count), list, depth + 1);
+                    Cell& cell = out_.cells_[level.first_cell + c];
+                    if (child) {
+                        cell = {*child, kChild};
+                        continue;
+                    }
+                    budget_.charge(count * sizeof(uint32_t), "nested grid references");
+                    cell = {uint32_t(out_.refs_.size()), count};
+                    out_.refs_.insert(out_.refs_.end(), list.begin(), list.end());
+                }
+        budget_.release(scratch);
+        return index;
+    }
+
+private:
+    // Whether most of the cell's primitives cover all of it: they would be in most cells of a
+    // child grid too, which then cannot separate them (the build would be rejected at its end).
+    bool covered(const GridFrame& frame, int x, int y, int z, std::span<const uint32_t> list) const {
+        const Bounds3f cell({frame.planes[0][x], frame.planes[1][y], frame.planes[2][z]},
+                            {frame.planes[0][x + 1], frame.planes[1][y + 1], frame.planes[2][z + 1]});
+        size_t covering = 0;
+        for (uint32_t p : list) covering += insertion_.scene().prim_bounds(p).contains(cell);
+        return 2 * covering > list.size();
+    }
+
+    std::array<std::vector<float>, 3> child_planes(const GridFrame& frame, int x, int y, int z, uint32_t count) const {
+        const std::array<int, 3> at{x, y, z};
+        Vec3f extent;
+        for (int a = 0; a < 3; ++a) extent[a] = frame.planes[a][at[a] + 1] - frame.planes[a][at[a]];
+        const std::array<int, 3> res = grid_resolution(extent, out_.config_.leaf_density * count);
+        std::array<std::vector<float>, 3> planes;
+        for (int a = 0; a < 3; ++a)
+            planes[a] = grid_planes(frame.planes[a][at[a]], frame.planes[a][at[a] + 1], res[a]);
+        return planes;
+    }
+
+    NestedGrid& out_;
+    const Insertion& insertion_;
+    MemoryBudget& budget_;
+};
+
+void NestedGrid::build(const BuildContext& ctx) {
+    scene_ = &ctx.scene;
+    box_ = scene_->bounds();
+    grids_.clear();
+    planes_.clear();
+    cells_.clear();
+    refs_.clear();
+    const uint32_t n = scene_->num_primitives();
+    if (n == 0) return;
+
+    std::array<int, 3> res = grid_resolution(box_.extent(), config_.grid.density * n);
+    for (int a = 0; a < 3; ++a)
+        if (config_.grid.resolution[a] > 0) res[a] = config_.grid.resolution[a];
+    std::array<std::vector<float>, 3> planes;
+    GridFrame top;
+    for (int a = 0; a < 3; ++a) {
+        planes[a] = grid_planes(box_.lo[a], box_.hi[a], res[a]);
+        top.planes[a] = planes[a].data();
+        top.res[a] = res[a];
+    }
+    // One margin for every level, from the top grid's cells: rays within reach of the scene
+    // then have complete references at every level.
+    const float margin = insertion_margin(top);
+    reach_ = exact_reach(config_.grid.insert, margin);
+
+    std::vector<uint32_t> all(n);
+    ScopedCharge ids(ctx.budget, all.size() * sizeof(uint32_t), "nested grid build");
+    std::iota(all.begin(), all.end(), 0u);
+    Builder(*this, Insertion(*scene_, config_.grid.insert, margin), ctx.budget).build(planes, all, 0);
+    for (Level& level : grids_)
+        for (int a = 0; a < 3; ++a) level.frame.planes[a] = planes_.data() + level.plane_offset[a];
+}
+
+size_t NestedGrid::memory_bytes() const {
+    return grids_.size() * sizeof(Level) + planes_.size() * sizeof(float) + cells_.size() * sizeof(Cell) +
+           refs_.size() * sizeof(uint32_t);
+}
+
+StructureStats NestedGrid::structure_stats() const {
+    if (grids_.empty()) return {};
+    size_t leaves = 0, leaf_cells = 0;
+    uint32_t depth = 0;
+    for (const Cell& c : cells_) {
+        if (c.count == kChild) continue;
+        ++leaf_cells;
+        leaves += c.count != 0;
+    }
+    for (const Level& level : grids_) depth = std::max(depth, level.depth);
+    const GridFrame& top = grids_[0].frame;
+    return {{"nodes", double(cells_.size())},
+            {"leaves", double(leaves)},
+            {"max_depth", double(depth)},
+            {"grids", double(grids_.size())},
+            {"cells", double(cells_.size())},
+            {"empty_cell_fraction", leaf_cells ? 1.0 - double(leaves) / double(leaf_cells) : 0.0},
+            {"refs_per_prim", double(refs_.size()) / scene_->num_primitives()},
+            {"nx", double(top.res[0])},
+            {"ny", double(top.res[1])},
+            {"nz", double(top.res[2])}};
+}
+
+std::string NestedGrid::validate() const {
+    if (!scene_) return "not built";
+    if (scene_->num_primitives() == 0) return grids_.empty() ? "" : "grids in an empty scene";
+    std::vector<uint32_t> parents(grids_.size(), 0);
+    std::vector<uint8_t> stored(scene_->num_primitives(), 0);
+    for (size_t g = 0; g < grids_.size(); ++g) {
+        const GridFrame& f = grids_[g].frame;
+        for (int z = 0; z < f.res[2]; ++z)
+            for (int y = 0; y < f.res[1]; ++y)
+                for (int x = 0; x < f.res[0]; ++x) {
+                    const Cell& c = cells_[grids_[g].first_cell + f.cell_index(x, y, z)];
+                    if (c.count == kChild) {
+                        if (c.first <= g || c.first >= grids_.size()) return "child grid index out of order";
+                        const Level& child = grids_[c.first];
+                        ++parents[c.first];
+                        if (child.depth != grids_[g].depth + 1 || child.depth >= config_.levels)
+                            return "child grid at the wrong depth";
+                        const std::array<int, 3> at{x, y, z};
+                        for (int a = 0; a < 3; ++a)
+                            if (child.frame.planes[a][0] != f.planes[a][at[a]] ||
+                                child.frame.planes[a][child.frame.res[a]] != f.planes[a][at[a] + 1])
+                                return "child grid does not fill its parent cell";
+                        continue;
+                    }
+                    if (size_t(c.first) + c.count > refs_.size()) return "cell references out of range";
+                    for (uint32_t k = c.first; k < c.first + c.count; ++k) {
+                        const uint32_t p = refs_[k];
+                        if (p >= stored.size()) return "primitive id out of range";
+                        if (!cell_span_box(f, scene_->prim_bounds(p)).contains(CellBox{{x, y, z}, {x, y, z}}))
+                            return "primitive " + std::to_string(p) + " stored outside its bounds' cells";
+                        stored[p] = 1;
+                    }
+                }
+    }
+    for (size_t g = 1; g < grids_.size(); ++g)
+        if (parents[g] != 1) return "child grid " + std::to_string(g) + " has " + std::to_string(parents[g]) + " parents";
+    for (size_t p = 0; p < stored.size(); ++p)
+        if (!stored[p]) return "primitive " + std::to_string(p) + " is in no cell";
+    return "";
+}
+
+template class BatchTraversal<NestedGrid>;
+
+}  // namespace rb

@@ -1,0 +1,117 @@
+// Nested grids: a uniform grid whose crowded cells hold uniform grids of their own (Jevans &
+// Wyvill, "Adaptive voxel subdivision for ray tracing", Graphics Interface 1989), to a maximum
+// depth. With levels=2 it is the two-level grid of Kalojanov, Billeter & Slusallek ("Two-level
+// grids for ray tracing on GPUs", Eurographics 2011): a coarse top grid and one leaf grid per
+// crowded top cell, its resolution from the cell's primitive count.
+//
+//   Build: the top grid as `grid` builds it; then every cell holding more than `threshold`
+//   references, above the depth limit, gets a grid over exactly its box (the child's outer
+//   planes are the parent cell's), built over the cell's primitives with the leaf density. A
+//   child is kept only if it separates them (no child cell holds more than half), so stacks of
+//   coincident primitives do not recurse for nothing.
+//
+//   Traversal: the same sweep (grid_dda.h) at every level. Entering a cell with a child grid
+//   runs the child's sweep from the time the cell was entered; when it returns, the parent's
+//   sweep goes on. A hit found in a child ends the parent's sweep by the same rule as any cell:
+//   once the sweep is past it. One mailbox serves all levels.
+//
+// It answers the teapot in a stadium: the teapot's cell gets a grid of its own.
+#pragma once
+
+#include "grid_build.h"
+
+namespace rb {
+
+class NestedGrid final : public BatchTraversal<NestedGrid> {
+public:
+    static ParamSchema schema();
+    explicit NestedGrid(const Params& params);
+
+    uint32_t capabilities() const override {
+        return kClosestHit | kAnyHit | kSpheres | kMotion | kCounters | kSharedTests;
+    }
+    void build(const BuildContext& ctx) override;
+    size_t memory_bytes() const override;
+    StructureStats structure_stats() const override;
+
+    /// Every child grid lies exactly in its parent cell and is referenced once, depths within
+    /// the limit, references in range and inside their primitives' cells, every primitive
+    /// stored somewhere.
+    std::string validate() const override;
+
+    template <class S> void closest(const PreparedRay& ray, Hit& hit, S& stats) const {
+        trace<false>(ray, hit, stats);
+    }
+    template <class S> bool any(const PreparedRay& ray, S& stats) const {
+        Hit hit;
+        hit.t = ray.tmax;
+        return trace<true>(ray, hit, stats);
+    }
+
+    struct Config {
+        /// The top grid, the leaf density applying to the child grids.
+        GridConfig grid;
+        /// Cells per primitive of a child grid.
+        double leaf_density = 2.0;
+        /// A cell with more references than this gets a child grid: lower subdivides more.
+        uint32_t threshold = 8;
+        /// Grid levels including the top; 2 is the two-level grid.
+        uint32_t levels = 3;
+    };
+
+private:
+    /// A cell: `count` references from `first`, or the child grid `first` when count is kChild.
+    struct Cell {
+        uint32_t first = 0, count = 0;
+    };
+    static constexpr uint32_t kChild = 0xffffffffu;
+
+    struct Level {
+        GridFrame frame{};
+        std::array<uint32_t, 3> plane_offset{};
+        uint32_t first_cell = 0;
+        uint32_t depth = 0;
+    };
+
+    class Builder;
+
+    template <bool AnyHit, class S> bool trace(const PreparedRay& ray, Hit& hit, S& stats) const;
+    template <bool AnyHit, class S, class Box>
+    bool sweep(uint32_t grid, const PreparedRay& ray, float start, Hit& hit, S& stats, Box& mailbox) const;
+
+    Config config_;
+    const Scene* scene_ = nullptr;
+    Bounds3f box_;
+    std::vector<Level> grids_;  ///< grids_[0] is the top grid
+    std::vector<float> planes_;
+    std::vector<Cell> cells_;
+    std::vector<uint32_t> refs_;
+    float reach_ = kInfinity;
+};
+
+template <bool AnyHit, class S>
+bool NestedGrid::trace(const PreparedRay& ray, Hit& hit, S& stats) const {
+    float start;
+    if (grids_.empty() || !grid_start(box_, ray, start)) return false;
+    if (!within_reach(box_, ray, reach_)) return test_all<AnyHit>(*scene_, ray, hit, stats);
+    if (config_.grid.mailbox) {
+        Mailbox mailbox;
+        return sweep<AnyHit>(0, ray, start, hit, stats, mailbox);
+    }
+    NoMailbox none;
+    return sweep<AnyHit>(0, ray, start, hit, stats, none);
+}
+
+template <bool AnyHit, class S, class Box>
+bool NestedGrid::sweep(uint32_t grid, const PreparedRay& ray, float start, Hit& hit, S& stats, Box& mailbox) const {
+    const Level& level = grids_[grid];
+    return GridSweep(level.frame, ray).run(start, hit.t, stats, [&](uint32_t cell, float key) {
+        const Cell& c = cells_[level.first_cell + cell];
+        if (c.count == kChild) return sweep<AnyHit>(c.first, ray, std::max(start, earliest_time(key)), hit, stats, mailbox);
+        return c.count != 0 && test_prims<AnyHit>(*scene_, refs_.data() + c.first, c.count, ray, hit, mailbox, stats);
+    }, NoSkip{});
+}
+
+extern template class BatchTraversal<NestedGrid>;
+
+}  // namespace rb
