@@ -1,7 +1,6 @@
 #include "nested_grid.h"
 
 #include <numeric>
-#include <optional>
 
 namespace rb {
 
@@ -27,9 +26,8 @@ public:
     Builder(NestedGrid& out, const Insertion& insertion, MemoryBudget& budget)
         : out_(out), insertion_(insertion), budget_(budget) {}
 
-    /// Builds a grid with these planes over `prims` at `depth`; returns its index, or nothing when
-    /// a child grid would not separate its primitives.
-    std::optional<uint32_t> build(const std::array<std::vector<float>, 3>& planes, std::span<const uint32_t> prims, uint32_t depth) {
+    /// Builds a grid with these planes over `prims` at `depth`; returns its index.
+    uint32_t build(const std::array<std::vector<float>, 3>& planes, std::span<const uint32_t> prims, uint32_t depth) {
         GridFrame frame;
         for (int a = 0; a < 3; ++a) {
             frame.planes[a] = planes[a].data();
@@ -39,14 +37,6 @@ public:
         GridCells cells = fill_grid(frame, prims, insertion_, budget_, "nested grid cells");
         const size_t scratch = (cells.offsets.size() + cells.refs.size()) * sizeof(uint32_t);
         const uint32_t n = uint32_t(cells.offsets.size() - 1);
-        if (depth > 0) {
-            uint32_t most = 0;
-            for (uint32_t c = 0; c < n; ++c) most = std::max(most, cells.count(c));
-            if (2 * uint64_t(most) > prims.size()) {
-                budget_.release(scratch);
-                return std::nullopt;
-            }
-        }
 
         const uint32_t index = uint32_t(out_.grids_.size());
         Level level;
@@ -68,16 +58,18 @@ public:
                     const uint32_t c = frame.cell_index(x, y, z);
                     const uint32_t count = cells.count(c);
                     const std::span<const uint32_t> list(cells.refs.data() + cells.offsets[c], count);
-                    std::optional<uint32_t> child;
-                    if (count > out_.config_.threshold && depth + 1 < out_.config_.levels && !covered(frame, x, y, z, list))
-                        child = build(child_planes(frame, x, y, z, count), list, depth + 1);
-                    Cell& cell = out_.cells_[level.first_cell + c];
-                    if (child) {
-                        cell = {*child, kChild};
-                        continue;
+                    const Bounds3f cell({frame.planes[0][x], frame.planes[1][y], frame.planes[2][z]},
+                                        {frame.planes[0][x + 1], frame.planes[1][y + 1], frame.planes[2][z + 1]});
+                    if (count > out_.config_.threshold && depth + 1 < out_.config_.levels) {
+                        const Bounds3f part = occupied(cell, list);
+                        if (!covered(part, list)) {
+                            const uint32_t child = build(child_planes(part, count), list, depth + 1);
+                            out_.cells_[level.first_cell + c] = {child, kChild};  // after build() grew cells_
+                            continue;
+                        }
                     }
                     budget_.charge(count * sizeof(uint32_t), "nested grid references");
-                    cell = {uint32_t(out_.refs_.size()), count};
+                    out_.cells_[level.first_cell + c] = {uint32_t(out_.refs_.size()), count};
                     out_.refs_.insert(out_.refs_.end(), list.begin(), list.end());
                 }
         budget_.release(scratch);
@@ -85,24 +77,27 @@ public:
     }
 
 private:
-    // Whether most of the cell's primitives cover all of it: they would be in most cells of a
-    // child grid too, which then cannot separate them (the build would be rejected at its end).
-    bool covered(const GridFrame& frame, int x, int y, int z, std::span<const uint32_t> list) const {
-        const Bounds3f cell({frame.planes[0][x], frame.planes[1][y], frame.planes[2][z]},
-                            {frame.planes[0][x + 1], frame.planes[1][y + 1], frame.planes[2][z + 1]});
+    // The part of the cell its primitives' bounds reach: a child grid spans only that, so that a
+    // small object in a large cell does not land in one child cell again. Every hit in the cell
+    // lies in it (see grid_dda.h: its planes lie between the cell's and each primitive's bounds).
+    Bounds3f occupied(const Bounds3f& cell, std::span<const uint32_t> list) const {
+        Bounds3f reach;
+        for (uint32_t p : list) reach.extend(insertion_.scene().prim_bounds(p));
+        return Bounds3f(max(reach.lo, cell.lo), min(reach.hi, cell.hi));
+    }
+
+    // Whether most primitives cover all of the child's box, as stacks of coincident primitives
+    // do: they would be in most of its cells, and a child could not separate them.
+    bool covered(const Bounds3f& part, std::span<const uint32_t> list) const {
         size_t covering = 0;
-        for (uint32_t p : list) covering += insertion_.scene().prim_bounds(p).contains(cell);
+        for (uint32_t p : list) covering += insertion_.scene().prim_bounds(p).contains(part);
         return 2 * covering > list.size();
     }
 
-    std::array<std::vector<float>, 3> child_planes(const GridFrame& frame, int x, int y, int z, uint32_t count) const {
-        const std::array<int, 3> at{x, y, z};
-        Vec3f extent;
-        for (int a = 0; a < 3; ++a) extent[a] = frame.planes[a][at[a] + 1] - frame.planes[a][at[a]];
-        const std::array<int, 3> res = grid_resolution(extent, out_.config_.leaf_density * count);
+    std::array<std::vector<float>, 3> child_planes(const Bounds3f& part, uint32_t count) const {
+        const std::array<int, 3> res = grid_resolution(part.extent(), out_.config_.leaf_density * double(count));
         std::array<std::vector<float>, 3> planes;
-        for (int a = 0; a < 3; ++a)
-            planes[a] = grid_planes(frame.planes[a][at[a]], frame.planes[a][at[a] + 1], res[a]);
+        for (int a = 0; a < 3; ++a) planes[a] = grid_planes(part.lo[a], part.hi[a], res[a]);
         return planes;
     }
 
@@ -191,9 +186,9 @@ std::string NestedGrid::validate() const {
                             return "child grid at the wrong depth";
                         const std::array<int, 3> at{x, y, z};
                         for (int a = 0; a < 3; ++a)
-                            if (child.frame.planes[a][0] != f.planes[a][at[a]] ||
-                                child.frame.planes[a][child.frame.res[a]] != f.planes[a][at[a] + 1])
-                                return "child grid does not fill its parent cell";
+                            if (child.frame.planes[a][0] < f.planes[a][at[a]] ||
+                                child.frame.planes[a][child.frame.res[a]] > f.planes[a][at[a] + 1])
+                                return "child grid pokes out of its parent cell";
                         continue;
                     }
                     if (size_t(c.first) + c.count > refs_.size()) return "cell references out of range";

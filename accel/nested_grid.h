@@ -5,10 +5,11 @@
 // crowded top cell, its resolution from the cell's primitive count.
 //
 //   Build: the top grid as `grid` builds it; then every cell holding more than `threshold`
-//   references, above the depth limit, gets a grid over exactly its box (the child's outer
-//   planes are the parent cell's), built over the cell's primitives with the leaf density. A
-//   child is kept only if it separates them (no child cell holds more than half), so stacks of
-//   coincident primitives do not recurse for nothing.
+//   references, above the depth limit, gets a grid of its own over the cell's primitives, with
+//   the leaf density. The child spans the part of the cell that those primitives' bounds reach
+//   (our choice: over the whole cell, as in both papers, a teapot in a large cell lands in one
+//   child cell again). No child is made when most of the primitives cover all of that part, as
+//   stacks of coincident primitives do: a child could not separate them.
 //
 //   Traversal: the same sweep (grid_dda.h) at every level. Entering a cell with a child grid
 //   runs the child's sweep from the time the cell was entered; when it returns, the parent's
@@ -34,7 +35,7 @@ public:
     size_t memory_bytes() const override;
     StructureStats structure_stats() const override;
 
-    /// Every child grid lies exactly in its parent cell and is referenced once, depths within
+    /// Every child grid lies in its parent cell and is referenced once, depths within
     /// the limit, references in range and inside their primitives' cells, every primitive
     /// stored somewhere.
     std::string validate() const override;

@@ -71,6 +71,9 @@ std::vector<std::string> accelerator_specs() {
     std::vector<std::string> specs;
     for (const AcceleratorInfo& info : accelerator_registry()) specs.push_back(info.name);
     for (const char* variant : {"bvh:split=sah", "bvh:leaf=1", "bvh:leaf=16,bins=4"}) specs.push_back(variant);
+    for (const char* variant : {"grid:insert=bbox,mailbox=off", "nested-grid:levels=2,mailbox=off",
+                                "macro-grid:insert=bbox,mailbox=off", "proximity-grid:metric=city-block,mailbox=off"})
+        specs.push_back(variant);
     return specs;
 }
 

@@ -1,0 +1,292 @@
+// The grids beyond the conformance suite: rays through their own cell planes, edges and
+// corners, rays from very far away, hits the shared test reports off a triangle, the mailbox's
+// bookkeeping, the memory budget, and whether nested grids, macro-regions and proximity clouds
+// do what they are for. Every check against brute force is bit for bit.
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "brute.h"
+#include "core/random.h"
+#include "ray_generators.h"
+#include "registry.h"
+#include "scene_builder.h"
+#include "scene_registry.h"
+#include "trace.h"
+#include "verify.h"
+
+namespace rb {
+namespace {
+
+/// Every grid, exact and bounds insertion, mailbox on and off.
+const std::vector<std::string> kGrids = {
+    "grid", "grid:insert=bbox,mailbox=off", "nested-grid", "nested-grid:levels=2,insert=bbox,mailbox=off",
+    "macro-grid:min_region=2", "proximity-grid:min_skip=1", "proximity-grid:metric=city-block,min_skip=1,mailbox=off",
+};
+
+struct Traced {
+    Answers closest, any;
+    TraversalCounters counters;
+};
+
+Traced trace_both(const Accelerator& accel, const std::vector<Ray>& rays) {
+    Traced out;
+    out.closest = trace(accel, rays, Query::Closest, 2, &out.counters);
+    out.any = trace(accel, rays, Query::Any, 2);
+    return out;
+}
+
+std::unique_ptr<Accelerator> built(const std::string& spec, const Scene& scene) {
+    CreatedAccelerator made = create_accelerator(spec);
+    MemoryBudget budget;
+    made.accel->build({scene, budget, 2});
+    EXPECT_EQ(made.accel->validate(), "") << spec;
+    return std::move(made.accel);
+}
+
+double stat(const Accelerator& accel, const std::string& key) {
+    for (const auto& [k, v] : accel.structure_stats())
+        if (k == key) return v;
+    ADD_FAILURE() << "no structure statistic " << key;
+    return 0;
+}
+
+/// Each grid in `specs` answers `rays` exactly as brute force does, closest and any hit.
+void expect_brute_answers(const Scene& scene, const std::vector<Ray>& rays, const std::vector<std::string>& specs) {
+    BruteForce brute;
+    MemoryBudget budget;
+    brute.build({scene, budget, 2});
+    const Traced ref = trace_both(brute, rays);
+    ASSERT_GT(ref.closest.hit_count(), rays.size() / 10) << "the rays should mostly hit something";
+    for (const std::string& spec : specs) {
+        const Traced got = trace_both(*built(spec, scene), rays);
+        size_t bad = 0;
+        for (size_t i = 0; i < rays.size(); ++i) {
+            const bool differs = !(ref.closest.hits[i] == got.closest.hits[i]) || ref.any.occluded[i] != got.any.occluded[i];
+            if (differs && ++bad <= 3) {
+                const Ray& r = rays[i];
+                ADD_FAILURE() << spec << " ray " << i << " org " << r.org.x << "," << r.org.y << "," << r.org.z << " dir "
+                              << r.dir.x << "," << r.dir.y << "," << r.dir.z << ": brute t=" << ref.closest.hits[i].t
+                              << " prim=" << ref.closest.hits[i].prim << ", got t=" << got.closest.hits[i].t
+                              << " prim=" << got.closest.hits[i].prim;
+            }
+        }
+        EXPECT_EQ(bad, 0u) << spec;
+    }
+}
+
+// A 4 x 4 x 4 grid over [0, 4]^3 has its planes at the integers. The scene puts geometry on
+// those planes, along cell edges and touching cell corners from inside single cells; the rays
+// run in the planes, along the edges, through the corners (where three crossings tie) and
+// start on them.
+TEST(GridRobustness, RaysInCellPlanesEdgesAndCorners) {
+    SceneBuilder b("lattice");
+    b.add_triangle({0, 0, 0}, {4, 0, 0}, {0, 4, 0});
+    b.add_triangle({4, 4, 4}, {0, 4, 4}, {4, 0, 4});
+    b.add_triangle({2, 1, 1}, {2, 3, 1}, {2, 3, 3});        // in the plane x = 2
+    b.add_triangle({0.5f, 1, 0.5f}, {3.5f, 1, 0.5f}, {0.5f, 1, 3.5f});  // y = 1
+    b.add_triangle({1, 1, 3}, {3, 1, 3}, {1, 3, 3});        // z = 3
+    b.add_triangle({0, 0, 4}, {4, 0, 0}, {0, 4, 0});        // through lattice points
+    b.add_triangle({1, 3, 0}, {1, 3, 4}, {3, 1, 2});        // its edge along the line x = 1, y = 3
+    for (int octant = 0; octant < 8; ++octant) {            // small ones touching the corner (2, 2, 2)
+        const Vec3f s(octant & 1 ? 1.0f : -1.0f, octant & 2 ? 1.0f : -1.0f, octant & 4 ? 1.0f : -1.0f);
+        const Vec3f c(2, 2, 2);
+        b.add_triangle(c, c + s * Vec3f(0.3f, 0.1f, 0.2f), c + s * Vec3f(0.1f, 0.3f, 0.05f));
+    }
+    b.add_sphere({1, 1, 1}, 1.0f);                          // touches three planes from inside its cell
+    const Scene scene = b.finish();
+
+    std::vector<Ray> rays;
+    const std::vector<Vec3f> dirs = {{1, 1, 1}, {-1, 1, 1}, {1, -1, 0}, {1, 0, 0}, {0, -1, 0}, {0, 0, 1},
+                                     {-1, -1, -1}, {1, 2, 3}, {-2, 1, 0}, {1, 1, 0}, {0, 1, -1}};
+    for (int x = 0; x <= 4; ++x)
+        for (int y = 0; y <= 4; ++y)
+            for (int z = 0; z <= 4; ++z)
+                for (const Vec3f& d : dirs) {
+                    const Vec3f v{float(x), float(y), float(z)};
+                    Ray through;  // from outside the grid, exactly through the lattice point at t = 3
+                    through.org = v - d * 3.0f;
+                    through.dir = d;
+                    rays.push_back(through);
+                    Ray from = through;  // starting on the lattice point, with signed zeros
+                    from.org = v;
+                    from.dir = Vec3f(d.x == 0 ? -0.0f : d.x, d.y, d.z == 0 ? -0.0f : d.z);
+                    rays.push_back(from);
+                }
+    // In cell planes at varied slopes, and from random lattice points to random lattice points.
+    for (int i = 0; i < 2000; ++i) {
+        ItemRandom r(17, uint64_t(i));
+        auto lattice = [&] { return Vec3f(std::floor(r.next() * 17) / 4, std::floor(r.next() * 17) / 4, std::floor(r.next() * 17) / 4); };
+        Ray ray;
+        ray.org = lattice() - Vec3f(0.5f);
+        ray.dir = lattice() - ray.org;
+        if (i % 2) ray.dir[i % 3] = 0.0f, ray.org[i % 3] = float(i % 5);  // in a plane of the lattice
+        if (ray.dir.x == 0 && ray.dir.y == 0 && ray.dir.z == 0) continue;
+        rays.push_back(ray);
+    }
+    std::vector<std::string> specs;
+    for (const std::string& s : kGrids) specs.push_back(s + (s.find(':') == std::string::npos ? ":" : ",") + "nx=4,ny=4,nz=4");
+    specs.push_back("nested-grid:nx=2,ny=2,nz=2,threshold=1,leaf_density=30");  // child planes on the lattice too
+    expect_brute_answers(scene, rays, specs);
+}
+
+// Rays from far away: the cells alive at one time span many cells (the widening is relative to
+// t), and exact insertion's margin no longer covers the rounding, so those rays test everything.
+TEST(GridRobustness, RaysFromFarAway) {
+    const Scene scene = load_scene("teapot-stadium:teapot_tris=300,stadium_tris=3000,ratio=30").scene;
+    const float diagonal = scene.bounds().diagonal();
+    std::vector<Ray> rays;
+    for (const RayGroup& g : adversarial_rays(scene, 150, 23)) {
+        if (g.name == "invalid") continue;
+        for (const Ray& near : g.rays) {
+            for (float distance : {1e2f, 1e5f}) {
+                Ray far = near;  // the same line, its origin moved back
+                far.dir = normalize(near.dir);
+                far.org = near.org - far.dir * (distance * diagonal);
+                far.tmin = 0.0f;
+                far.tmax = kInfinity;
+                rays.push_back(far);
+            }
+        }
+    }
+    expect_brute_answers(scene, rays, kGrids);
+}
+
+Scene big_triangles(int n, uint64_t seed) {
+    SceneBuilder b("big-triangles");
+    for (int i = 0; i < n; ++i) {
+        ItemRandom r(seed, uint64_t(i));
+        Vec3f v[3];
+        for (Vec3f& p : v) p = Vec3f(r.next(), r.next(), r.next());
+        b.add_triangle(v[0], v[1], v[2]);
+    }
+    return b.finish();
+}
+
+// A ray at 1e-6 rad to triangle 832's plane, which the watertight test reports hitting at a
+// point of that plane well outside the triangle (the sheared edge tests pass within rounding).
+// A grid that kept the triangle only in the cells it overlaps (the full Akenine-Moeller test,
+// edge axes included) answers triangle 162 further on; the plane-box insertion keeps 832.
+TEST(GridRobustness, GrazingHitOffTheTriangleIsKept) {
+    const Scene scene = big_triangles(1000, 3);
+    Ray ray;
+    ray.org = {0x1.a8b724p-1f, 0x1.828978p-5f, -0x1.5a590ep-3f};
+    ray.dir = {-0x1.9bebc6p-1f, 0x1.ae3936p-2f, 0x1.add8b2p-2f};
+    BruteForce brute;
+    MemoryBudget budget;
+    brute.build({scene, budget, 1});
+    const Hit ref = trace(brute, std::vector<Ray>{ray}, Query::Closest, 1).hits[0];
+    ASSERT_EQ(ref.prim, 832u);
+    // The hit lies outside the triangle by more than a 1/24 cell: a barycentric is < -1/24.
+    Vec3f p0, p1, p2;
+    scene.triangle_at(ref.prim, 0.0f, p0, p1, p2);
+    const Vec3f x = ray.org + ray.dir * ref.t, n = cross(p1 - p0, p2 - p0);
+    EXPECT_LT(dot(cross(x - p0, p2 - p0), n) / dot(n, n), -1.0f / 24);
+    for (const char* spec : {"grid:nx=24,ny=24,nz=24", "grid", "nested-grid", "macro-grid", "proximity-grid"})
+        EXPECT_EQ(trace(*built(spec, scene), std::vector<Ray>{ray}, Query::Closest, 1).hits[0], ref) << spec;
+}
+
+TEST(GridRobustness, LargeOverlappingTrianglesOnAdversarialRays) {
+    const Scene scene = big_triangles(300, 5);
+    std::vector<Ray> rays;
+    for (const RayGroup& g : adversarial_rays(scene, 800, 29))
+        if (g.name != "invalid") rays.insert(rays.end(), g.rays.begin(), g.rays.end());
+    expect_brute_answers(scene, rays, {"grid:nx=32,ny=32,nz=32", "nested-grid:threshold=4", "macro-grid", "proximity-grid"});
+}
+
+// With the mailbox on, a reference met again is skipped instead of tested; the cells visited
+// and the answers are the same, so tests(on) + skips(on) == tests(off).
+TEST(GridMailbox, SkipsRepeatedReferencesOnly) {
+    const Scene scene = big_triangles(200, 7);
+    const std::vector<Ray> rays = adversarial_rays(scene, 2000, 31)[0].rays;
+    for (const char* base : {"grid", "nested-grid:threshold=4", "macro-grid", "proximity-grid"}) {
+        const std::string spec = base;
+        const std::string sep = spec.find(':') == std::string::npos ? ":" : ",";
+        const Traced on = trace_both(*built(spec + sep + "mailbox=on", scene), rays);
+        const Traced off = trace_both(*built(spec + sep + "mailbox=off", scene), rays);
+        EXPECT_EQ(on.closest.checksum(), off.closest.checksum()) << spec;
+        EXPECT_EQ(on.any.checksum(), off.any.checksum()) << spec;
+        EXPECT_EQ(on.counters.cells_visited, off.counters.cells_visited) << spec;
+        EXPECT_GT(on.counters.mailbox_skips, on.counters.prim_tests / 10) << spec << ": big triangles span many cells";
+        EXPECT_EQ(off.counters.mailbox_skips, 0u) << spec;
+        EXPECT_EQ(on.counters.prim_tests + on.counters.mailbox_skips, off.counters.prim_tests) << spec;
+    }
+}
+
+TEST(GridBuild, ExactInsertionStoresFewerReferences) {
+    const Scene scene = big_triangles(200, 7);
+    const auto exact = built("grid:nx=32,ny=32,nz=32", scene), bounds = built("grid:nx=32,ny=32,nz=32,insert=bbox", scene);
+    EXPECT_LT(stat(*exact, "refs_per_prim"), 0.5 * stat(*bounds, "refs_per_prim"));
+    EXPECT_GE(stat(*exact, "refs_per_prim"), 1.0);
+}
+
+TEST(GridBuild, ResolutionFollowsDensityAndExtents) {
+    const Scene scene = load_scene("teapot-stadium:teapot_tris=300,stadium_tris=3000").scene;
+    const auto grid = built("grid:density=4", scene);
+    const double cells = stat(*grid, "cells"), n = scene.num_primitives();
+    EXPECT_GT(cells, 0.7 * 4 * n);
+    EXPECT_LT(cells, 1.4 * 4 * n);
+    const Vec3f e = scene.bounds().extent();  // cells about as wide as they are deep and tall
+    EXPECT_NEAR(e.x / stat(*grid, "nx"), e.y / stat(*grid, "ny"), 0.1 * e.x / stat(*grid, "nx"));
+    EXPECT_NEAR(e.x / stat(*grid, "nx"), e.z / stat(*grid, "nz"), 0.2 * e.x / stat(*grid, "nx"));
+    EXPECT_EQ(stat(*built("grid:nx=7,ny=1,nz=3", scene), "cells"), 21);
+}
+
+// The budget is checked before allocating: a 4096^3 grid (275 GB of offsets) is refused, not
+// attempted; so are grids and references just over a small budget.
+TEST(GridBuild, OverBudgetBeforeAllocating) {
+    const Scene scene = load_scene("random:n=20000").scene;
+    for (const std::string& spec : kGrids) {
+        for (const std::string& res : {"nx=4096,ny=4096,nz=4096", "density=50"}) {
+            CreatedAccelerator made = create_accelerator(spec + (spec.find(':') == std::string::npos ? ":" : ",") + res);
+            MemoryBudget budget(8 << 20);
+            EXPECT_THROW(made.accel->build({scene, budget, 1}), OverBudget) << spec << " " << res;
+            EXPECT_LE(budget.peak(), budget.limit());
+        }
+    }
+}
+
+struct Comparison {
+    TraversalCounters grid, other;
+};
+
+Comparison counted(const std::string& plain, const std::string& other, const Scene& scene, const std::vector<Ray>& rays) {
+    Comparison c;
+    const auto a = built(plain, scene), b = built(other, scene);
+    const Answers ra = trace(*a, rays, Query::Closest, 2, &c.grid), rb = trace(*b, rays, Query::Closest, 2, &c.other);
+    EXPECT_EQ(ra.checksum(), rb.checksum()) << other;
+    return c;
+}
+
+// On a sparse scene (100 small triangles in a 40^3 grid), macro-regions and proximity clouds
+// visit far fewer cells than the plain grid they are built on, and test the same primitives.
+TEST(GridSkipping, MacroRegionsAndProximityCloudsStepLess) {
+    const Scene scene = load_scene("random:n=100,size=0.01").scene;
+    const std::vector<Ray> rays = adversarial_rays(scene, 3000, 37)[0].rays;
+    const std::string res = "nx=40,ny=40,nz=40";
+    for (const std::string other : {"macro-grid:", "proximity-grid:", "proximity-grid:metric=city-block,"}) {
+        const Comparison c = counted("grid:" + res, other + res, scene, rays);
+        EXPECT_LT(double(c.other.cells_visited), 0.5 * double(c.grid.cells_visited)) << other;
+        EXPECT_EQ(c.other.prim_tests, c.grid.prim_tests) << other;
+    }
+    const auto macro = built("macro-grid:" + res, scene);
+    EXPECT_GT(stat(*macro, "macro_regions"), 10);
+    EXPECT_GT(stat(*macro, "empty_in_regions"), 0.5);
+}
+
+// A nested grid of one level is the uniform grid; with more, the teapot's cell is subdivided
+// and rays at the teapot test far fewer primitives.
+TEST(NestedGrid, SubdividesTheTeapotsCell) {
+    const Scene scene = load_scene("teapot-stadium:teapot_tris=3000,stadium_tris=3000").scene;
+    const std::vector<Ray> rays = camera_rays(*scene.camera, 48, 48);  // the camera looks at the teapot
+    const Comparison same = counted("grid:density=3", "nested-grid:levels=1,density=3", scene, rays);
+    EXPECT_EQ(same.grid, same.other);
+    const Comparison deeper = counted("grid", "nested-grid", scene, rays);
+    EXPECT_LT(double(deeper.other.prim_tests), 0.05 * double(deeper.grid.prim_tests));
+    const auto nested = built("nested-grid", scene);
+    EXPECT_GE(stat(*nested, "max_depth"), 1);
+    EXPECT_GT(stat(*nested, "grids"), 1);
+}
+
+}  // namespace
+}  // namespace rb
