@@ -20,7 +20,8 @@ add_library(rb_accel STATIC
   proximity_grid.cpp
   registry.cpp
 )
-target_link_libraries(rb_accel PUBLIC rb_core TBB::tbb PRIVATE embree rb_cgal)
+rb_require(Boost libboost-dev)  # header-only: the grids' radix sort
+target_link_libraries(rb_accel PUBLIC rb_core TBB::tbb PRIVATE embree rb_cgal Boost::headers)
 
 add_library(rb_cgal STATIC cgal_aabb.cpp)
 target_link_libraries(rb_cgal PUBLIC rb_core PRIVATE CGAL::CGAL)

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <boost/sort/spreadsort/integer_sort.hpp>
+
 namespace rb {
 
 ParamSchema grid_schema(const std::string& default_density) {
@@ -178,20 +180,34 @@ void for_each_cell(const GridFrame& frame, const Insertion::Shape& shape, Store&
 GridCells fill_grid(const GridFrame& frame, std::span<const uint32_t> prims, const Insertion& insertion,
                     MemoryBudget& budget, const char* what) {
     const uint64_t cells = uint64_t(frame.res[0]) * frame.res[1] * frame.res[2];
+    if (cells >= uint64_t(1) << 31) throw OverBudget(std::string(what) + ": more than 2^31 cells");
     budget.charge((cells + 1) * sizeof(uint32_t), what);
+    // The bounds' cells bound the references from above, before any overlap test.
+    uint64_t candidates = 0;
+    for (uint32_t p : prims) {
+        const CellBox span = cell_span_box(frame, insertion.scene().prim_bounds(p));
+        candidates += uint64_t(span.hi[0] - span.lo[0] + 1) * (span.hi[1] - span.lo[1] + 1) * (span.hi[2] - span.lo[2] + 1);
+    }
+    ScopedCharge pairs_charge(budget, candidates * sizeof(uint64_t), what);
+    // (cell, primitive) pairs sorted by a radix sort (Boost's spreadsort), as Kalojanov &
+    // Slusallek build grids ("A parallel algorithm for construction of uniform grids", HPG
+    // 2009): streaming passes instead of one cache miss per reference, so the build time stays
+    // linear in the primitive count once the cells outgrow the caches.
+    std::vector<uint64_t> pairs;
+    pairs.reserve(candidates);
+    for (uint32_t p : prims)
+        for_each_cell(frame, insertion.shape(p), [&](uint32_t c) { pairs.push_back(uint64_t(c) << 32 | p); });
+    boost::sort::spreadsort::integer_sort(pairs.begin(), pairs.end());
+    if (pairs.size() >= kNoHit) throw OverBudget(std::string(what) + ": more than 2^32 references");
+    budget.charge(pairs.size() * sizeof(uint32_t), what);
     GridCells out;
     out.offsets.assign(cells + 1, 0);
-    uint64_t refs = 0;
-    for (uint32_t p : prims)
-        for_each_cell(frame, insertion.shape(p), [&](uint32_t c) { ++out.offsets[c + 1], ++refs; });
-    if (refs >= kNoHit) throw OverBudget(std::string(what) + ": more than 2^32 references");
-    budget.charge(refs * sizeof(uint32_t), what);
+    out.refs.resize(pairs.size());
+    for (size_t k = 0; k < pairs.size(); ++k) {
+        ++out.offsets[(pairs[k] >> 32) + 1];
+        out.refs[k] = uint32_t(pairs[k]);
+    }
     for (uint64_t c = 0; c < cells; ++c) out.offsets[c + 1] += out.offsets[c];
-    out.refs.resize(refs);
-    std::vector<uint32_t> cursor(out.offsets.begin(), out.offsets.end() - 1);
-    ScopedCharge cursor_charge(budget, cursor.size() * sizeof(uint32_t), what);
-    for (uint32_t p : prims)
-        for_each_cell(frame, insertion.shape(p), [&](uint32_t c) { out.refs[cursor[c]++] = p; });
     return out;
 }
 

@@ -1,8 +1,12 @@
-# Google Benchmark micro-benchmarks (bench_micro), and the zero-cost check for the traversal
+# Google Benchmark micro-benchmarks (bench_micro), grid build times (bench_grid_build), and the zero-cost check for the traversal
 # counters: bench_counters built twice from the same sources, once with the counting statements
 # stripped from the BVH (RB_STRIP_COUNTERS); bench/zero_cost.py compares them.
 add_executable(bench_micro micro.cpp)
 target_link_libraries(bench_micro PRIVATE rb_harness benchmark::benchmark)
+
+# Grid build time against primitive count (10^4 .. 10^6), with a linear complexity fit.
+add_executable(bench_grid_build grid_build.cpp)
+target_link_libraries(bench_grid_build PRIVATE rb_harness benchmark::benchmark)
 
 foreach(variant counters counters_stripped)
   add_executable(bench_${variant} counters.cpp ${RB_BVH_SOURCES})
