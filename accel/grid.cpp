@@ -29,10 +29,14 @@ void UniformGrid::build(const Scene& scene, const GridConfig& config, MemoryBudg
     ScopedCharge ids(budget, all.size() * sizeof(uint32_t), "grid build");
     std::iota(all.begin(), all.end(), 0u);
     cells_ = fill_grid(frame_, all, Insertion(scene, config.insert, margin), budget, "grid cells");
+    budget.charge(cell_count() / 8 + 8, "grid occupancy");
+    occupied_.assign(cell_count());
+    for (uint32_t c = 0; c < cell_count(); ++c)
+        if (!is_empty(c)) occupied_.set(c);
 }
 
 size_t UniformGrid::memory_bytes() const {
-    size_t bytes = (cells_.offsets.size() + cells_.refs.size()) * sizeof(uint32_t);
+    size_t bytes = (cells_.offsets.size() + cells_.refs.size()) * sizeof(uint32_t) + occupied_.bytes();
     for (const auto& p : planes_) bytes += p.size() * sizeof(float);
     return bytes;
 }

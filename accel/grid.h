@@ -51,6 +51,7 @@ private:
     std::array<std::vector<float>, 3> planes_;
     GridFrame frame_{};
     GridCells cells_;
+    CellBits occupied_;
     float reach_ = kInfinity;  ///< exact insertion holds for ray origins this close (grid_build.h)
 };
 
@@ -72,8 +73,9 @@ bool UniformGrid::sweep(const PreparedRay& ray, float start, Hit& hit, S& stats,
     const uint32_t* offsets = cells_.offsets.data();
     const uint32_t* refs = cells_.refs.data();
     return GridSweep(frame_, ray).run(start, hit.t, stats, [&](uint32_t cell, float) {
-        const uint32_t begin = offsets[cell], end = offsets[cell + 1];
-        return begin != end && test_prims<AnyHit>(*scene_, refs + begin, end - begin, ray, hit, mailbox, stats);
+        if (!occupied_.test(cell)) return false;
+        const uint32_t begin = offsets[cell];
+        return test_prims<AnyHit>(*scene_, refs + begin, offsets[cell + 1] - begin, ray, hit, mailbox, stats);
     }, skip);
 }
 

@@ -103,6 +103,19 @@ struct GridCells {
     uint32_t count(uint32_t cell) const { return offsets[cell + 1] - offsets[cell]; }
 };
 
+/// One bit per cell: whether a traversal has anything to do there. Visits test it before
+/// touching the cell's record, which is mostly empty and, over a large grid, rarely cached.
+class CellBits {
+public:
+    void assign(size_t cells) { words_.assign((cells + 63) / 64, 0); }
+    void set(uint32_t cell) { words_[cell >> 6] |= uint64_t(1) << (cell & 63); }
+    bool test(uint32_t cell) const { return (words_[cell >> 6] >> (cell & 63)) & 1; }
+    size_t bytes() const { return words_.size() * sizeof(uint64_t); }
+
+private:
+    std::vector<uint64_t> words_;
+};
+
 /// Stores each primitive of `prims` in the cells of `frame` that `insertion` admits. Counts
 /// first and charges `budget` for the offsets and then the references before allocating them.
 GridCells fill_grid(const GridFrame& frame, std::span<const uint32_t> prims, const Insertion& insertion,

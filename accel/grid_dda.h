@@ -95,6 +95,7 @@ struct NoSkip {
 class GridSweep {
 public:
     GridSweep(const GridFrame& frame, const PreparedRay& ray) : frame_(frame) {
+        const int linear_stride[3] = {1, frame.res[0], frame.res[0] * frame.res[1]};
         for (int a = 0; a < 3; ++a) {
             Axis& ax = axis_[a];
             ax.axis = a;
@@ -110,6 +111,8 @@ public:
             ax.stride = backward ? -1 : 1;
             ax.cell0 = backward ? ax.res - 1 : 0;
             ax.cell_step = backward ? -1 : 1;
+            ax.linear0 = ax.cell0 * linear_stride[a];
+            ax.linear_step = ax.cell_step * linear_stride[a];
         }
     }
 
@@ -146,6 +149,7 @@ private:
     struct Axis {
         const float* plane;  ///< plane(v) = plane[v * stride], v counted in the ray's direction
         int axis, stride, res, cell0, cell_step;
+        int linear0, linear_step;  ///< forward index u's share of the cell's storage index
         float org, dir, inv;
         bool fixed;
         int lo = 0, hi = -1;  ///< alive forward indices; empty when hi < lo
@@ -153,6 +157,7 @@ private:
 
         float crossing(int v) const { return (plane[v * stride] - org) * inv; }
         int cell(int u) const { return cell0 + cell_step * u; }
+        int linear(int u) const { return linear0 + linear_step * u; }
         /// The widened time until which forward index u can be alive, widened once more: a
         /// cell entered at `key` shares a time with u only if key <= this (both fl(t*kR) and
         /// fl(.*kR) are monotone).
@@ -255,19 +260,17 @@ private:
     /// alive cell when entered < 0).
     template <class S, class Visit>
     bool visit_product(int entered, float key, S& stats, Visit& visit) const {
-        std::array<int, 3> from, to;
-        for (int a = 0; a < 3; ++a) {
-            from[a] = a == entered ? axis_[a].hi : axis_[a].lo;
-            to[a] = axis_[a].hi;
-        }
-        for (int z = from[2]; z <= to[2]; ++z)
-            for (int y = from[1]; y <= to[1]; ++y)
-                for (int x = from[0]; x <= to[0]; ++x) {
+        const Axis &ax = axis_[0], &ay = axis_[1], &az = axis_[2];
+        const int x0 = entered == 0 ? ax.hi : ax.lo, y0 = entered == 1 ? ay.hi : ay.lo, z0 = entered == 2 ? az.hi : az.lo;
+        for (int z = z0; z <= az.hi; ++z)
+            for (int y = y0; y <= ay.hi; ++y) {
+                const int row = ay.linear(y) + az.linear(z);
+                for (int x = x0; x <= ax.hi; ++x) {
                     RB_COUNT(stats, node_visits, 1);
                     RB_COUNT(stats, cells_visited, 1);
-                    if (visit(frame_.cell_index(axis_[0].cell(x), axis_[1].cell(y), axis_[2].cell(z)), key))
-                        return true;
+                    if (visit(uint32_t(row + ax.linear(x)), key)) return true;
                 }
+            }
         return false;
     }
 

@@ -135,13 +135,17 @@ void NestedGrid::build(const BuildContext& ctx) {
     ScopedCharge ids(ctx.budget, all.size() * sizeof(uint32_t), "nested grid build");
     std::iota(all.begin(), all.end(), 0u);
     Builder(*this, Insertion(*scene_, config_.grid.insert, margin), ctx.budget).build(planes, all, 0);
+    ctx.budget.charge(cells_.size() / 8 + 8, "nested grid occupancy");
+    occupied_.assign(cells_.size());
+    for (uint32_t c = 0; c < cells_.size(); ++c)
+        if (cells_[c].count != 0) occupied_.set(c);
     for (Level& level : grids_)
         for (int a = 0; a < 3; ++a) level.frame.planes[a] = planes_.data() + level.plane_offset[a];
 }
 
 size_t NestedGrid::memory_bytes() const {
     return grids_.size() * sizeof(Level) + planes_.size() * sizeof(float) + cells_.size() * sizeof(Cell) +
-           refs_.size() * sizeof(uint32_t);
+           occupied_.bytes() + refs_.size() * sizeof(uint32_t);
 }
 
 StructureStats NestedGrid::structure_stats() const {

@@ -86,6 +86,7 @@ private:
     std::vector<Level> grids_;  ///< grids_[0] is the top grid
     std::vector<float> planes_;
     std::vector<Cell> cells_;
+    CellBits occupied_;  ///< cells with references or a child grid
     std::vector<uint32_t> refs_;
     float reach_ = kInfinity;
 };
@@ -107,9 +108,10 @@ template <bool AnyHit, class S, class Box>
 bool NestedGrid::sweep(uint32_t grid, const PreparedRay& ray, float start, Hit& hit, S& stats, Box& mailbox) const {
     const Level& level = grids_[grid];
     return GridSweep(level.frame, ray).run(start, hit.t, stats, [&](uint32_t cell, float key) {
+        if (!occupied_.test(level.first_cell + cell)) return false;
         const Cell& c = cells_[level.first_cell + cell];
         if (c.count == kChild) return sweep<AnyHit>(c.first, ray, std::max(start, earliest_time(key)), hit, stats, mailbox);
-        return c.count != 0 && test_prims<AnyHit>(*scene_, refs_.data() + c.first, c.count, ray, hit, mailbox, stats);
+        return test_prims<AnyHit>(*scene_, refs_.data() + c.first, c.count, ray, hit, mailbox, stats);
     }, NoSkip{});
 }
 
