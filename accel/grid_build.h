@@ -43,16 +43,19 @@ inline constexpr int kMaxCellsPerAxis = 4096;
 
 enum class GridInsert { Exact, Bounds };
 
-/// Build parameters shared by every grid.
+/// Build parameters shared by every grid (the defaults are the `grid` spec's).
 struct GridConfig {
-    /// Cells per primitive (lambda). More cells hold fewer primitives each but cost more steps
-    /// per ray and more memory; 2-8 is the usual range for triangles.
+    /// Cells per primitive (lambda), default 2 (nested-grid's top level: 0.25). More cells hold
+    /// fewer primitives each but cost more steps per ray and more memory; 1-8 is the usual range
+    /// for triangles, and 2 measured best on the teapot and on random triangles.
     double density = 2.0;
-    /// Explicit cells per axis; 0 derives that axis from the density.
+    /// Explicit cells per axis, default 0: derived from the density.
     std::array<int, 3> resolution{0, 0, 0};
-    /// Exact: fewer references and primitive tests, a costlier build. Bounds: the primitive's box.
+    /// Default exact: fewer references and primitive tests for large primitives, a costlier
+    /// build. Bounds: every cell the primitive's box touches.
     GridInsert insert = GridInsert::Exact;
-    /// Skip primitives this ray has already tested in an earlier cell.
+    /// Default on: skip primitives this ray has already tested in an earlier cell, at the cost of
+    /// clearing a 256-byte table per ray.
     bool mailbox = true;
 };
 

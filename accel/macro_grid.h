@@ -63,6 +63,8 @@ private:
     void grow_regions(MemoryBudget& budget);
 
     GridConfig config_;
+    /// Fewest cells of a region, default 8: a jump costs a restart of the sweep, more than the
+    /// step or two a smaller box would save.
     uint32_t min_region_ = 8;
     UniformGrid grid_;
     std::vector<uint32_t> region_of_;  ///< per cell: its region, or kNoRegion

@@ -5,9 +5,9 @@
 namespace rb {
 
 ParamSchema NestedGrid::schema() {
-    ParamSchema s = grid_schema("1");
+    ParamSchema s = grid_schema("0.25");
     s.push_back({"leaf_density", ParamType::Float, "2", "cells per primitive of a child grid", {}, 1e-4, 1e3});
-    s.push_back({"threshold", ParamType::Int, "8", "a cell with more references gets a child grid", {}, 1, 1e9});
+    s.push_back({"threshold", ParamType::Int, "16", "a cell with more references gets a child grid", {}, 1, 1e9});
     s.push_back({"levels", ParamType::Int, "3", "grid levels including the top; 2: two-level grid", {}, 1, 8});
     return s;
 }

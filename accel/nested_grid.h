@@ -50,13 +50,17 @@ public:
     }
 
     struct Config {
-        /// The top grid, the leaf density applying to the child grids.
+        /// The top grid (density 0.25: coarse, as crowded cells are refined anyway; finer top
+        /// grids cost more steps on teapot-stadium for the same primitive tests); its insertion
+        /// and mailbox apply to the child grids too.
         GridConfig grid;
-        /// Cells per primitive of a child grid.
+        /// Cells per primitive of a child grid, default 2: finer children test fewer primitives
+        /// but take more steps and memory.
         double leaf_density = 2.0;
-        /// A cell with more references than this gets a child grid: lower subdivides more.
-        uint32_t threshold = 8;
-        /// Grid levels including the top; 2 is the two-level grid.
+        /// A cell with more references than this gets a child grid: lower subdivides more, at more
+        /// memory and build time.
+        uint32_t threshold = 16;
+        /// Grid levels including the top, default 3; 2 is the two-level grid, 1 the uniform grid.
         uint32_t levels = 3;
     };
 

@@ -62,7 +62,11 @@ private:
     void transform(MemoryBudget& budget);
 
     GridConfig config_;
+    /// Default chessboard, whose skip boxes are cubes; city-block's octahedra hold smaller boxes
+    /// (fewer cells skipped per jump) but its transform needs only the 6 face neighbours.
     Metric metric_ = Metric::Chessboard;
+    /// Smallest distance - 1 that makes a jump, default 2: a jump restarts the sweep, which
+    /// costs more than the one cell a radius-1 box would skip.
     uint32_t min_skip_ = 2;
     UniformGrid grid_;
     std::vector<uint8_t> distance_;  ///< per cell, in cells of the metric; 0 for non-empty
