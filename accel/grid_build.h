@@ -156,6 +156,14 @@ inline bool grid_start(const Bounds3f& box, const PreparedRay& ray, float& start
     return true;
 }
 
+/// Set on a stored reference whose primitive is stored in more than one cell: only those can be
+/// met twice by a ray, so only those go through the mailbox (whose per-test bookkeeping costs
+/// ~15% on teapot-stadium, where the teapot's triangles sit in one cell each).
+inline constexpr uint32_t kSharedRef = 0x80000000u;
+
+/// Marks the references of primitives stored more than once with kSharedRef.
+void mark_shared(std::span<uint32_t> refs, uint32_t prims, MemoryBudget& budget);
+
 /// A mailbox that remembers nothing: `mailbox=off`.
 struct NoMailbox {
     static constexpr bool enabled = false;
@@ -165,13 +173,15 @@ struct NoMailbox {
 /// Tests the `count` primitives at `refs` with the shared tests. Closest hit: keeps the closest
 /// in `hit` whatever cell it lies in (the sweep decides when it is final). Any hit: true at the
 /// first hit in [tmin, tmax].
+/// Kept out of line: inlined into a sweep, whether GCC still inlines the triangle test here
+/// depends on the mailbox type, which made mailbox=on 20% slower on teapot-stadium for nothing.
 template <bool AnyHit, class Box, class S>
-bool test_prims(const Scene& scene, const uint32_t* refs, uint32_t count, const PreparedRay& ray, Hit& hit,
+[[gnu::noinline]] bool test_prims(const Scene& scene, const uint32_t* refs, uint32_t count, const PreparedRay& ray, Hit& hit,
                 Box& mailbox, S& stats) {
     RB_COUNT(stats, leaf_visits, 1);
     for (uint32_t k = 0; k < count; ++k) {
-        const uint32_t p = refs[k];
-        if (mailbox.seen(p)) {
+        const uint32_t p = refs[k] & ~kSharedRef;
+        if ((refs[k] & kSharedRef) && mailbox.seen(p)) {
             RB_COUNT(stats, mailbox_skips, 1);
             continue;
         }
