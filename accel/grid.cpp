@@ -29,7 +29,6 @@ void UniformGrid::build(const Scene& scene, const GridConfig& config, MemoryBudg
     ScopedCharge ids(budget, all.size() * sizeof(uint32_t), "grid build");
     std::iota(all.begin(), all.end(), 0u);
     cells_ = fill_grid(frame_, all, Insertion(scene, config.insert, margin), budget, "grid cells");
-    mark_shared(cells_.refs, n, budget);
     budget.charge(cell_count() / 8 + 8, "grid occupancy");
     occupied_.assign(cell_count());
     for (uint32_t c = 0; c < cell_count(); ++c)
@@ -67,7 +66,7 @@ std::string UniformGrid::validate() const {
     if (config_.insert == GridInsert::Bounds) {
         // Bounds insertion stores a primitive in every cell its bounds touch, nothing less.
         std::vector<uint64_t> stored(n, 0);
-        for (uint32_t r : cells_.refs) ++stored[r & ~kSharedRef];
+        for (uint32_t p : cells_.refs) ++stored[p];
         for (uint32_t p = 0; p < n; ++p) {
             const CellBox span = cell_span_box(frame_, scene_->prim_bounds(p));
             uint64_t cells = 1;

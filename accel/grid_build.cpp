@@ -181,7 +181,6 @@ GridCells fill_grid(const GridFrame& frame, std::span<const uint32_t> prims, con
                     MemoryBudget& budget, const char* what) {
     const uint64_t cells = uint64_t(frame.res[0]) * frame.res[1] * frame.res[2];
     if (cells >= uint64_t(1) << 31) throw OverBudget(std::string(what) + ": more than 2^31 cells");
-    if (insertion.scene().num_primitives() > kSharedRef) throw OverBudget(std::string(what) + ": more than 2^31 primitives");
     budget.charge((cells + 1) * sizeof(uint32_t), what);
     // The bounds' cells bound the references from above, before any overlap test.
     uint64_t candidates = 0;
@@ -212,14 +211,6 @@ GridCells fill_grid(const GridFrame& frame, std::span<const uint32_t> prims, con
     return out;
 }
 
-void mark_shared(std::span<uint32_t> refs, uint32_t prims, MemoryBudget& budget) {
-    std::vector<uint8_t> seen(prims, 0);
-    ScopedCharge charge(budget, seen.size(), "grid build");
-    for (uint32_t r : refs) seen[r & ~kSharedRef] = uint8_t(std::min(2, seen[r & ~kSharedRef] + 1));
-    for (uint32_t& r : refs)
-        if (seen[r & ~kSharedRef] > 1) r |= kSharedRef;
-}
-
 void add_cell_stats(StructureStats& stats, const GridCells& cells, uint32_t prims) {
     const size_t n = cells.offsets.size() - 1;
     size_t empty = 0;
@@ -246,7 +237,7 @@ std::string validate_cells(const GridFrame& frame, const GridCells& cells, const
                 const uint32_t c = frame.cell_index(x, y, z);
                 if (cells.offsets[c] > cells.offsets[c + 1]) return "cell offsets decrease";
                 for (uint32_t k = cells.offsets[c]; k < cells.offsets[c + 1]; ++k) {
-                    const uint32_t p = cells.refs[k] & ~kSharedRef;
+                    const uint32_t p = cells.refs[k];
                     if (p >= scene.num_primitives()) return "primitive id out of range";
                     const CellBox span = cell_span_box(frame, scene.prim_bounds(p));
                     if (!span.contains(CellBox{{x, y, z}, {x, y, z}}))

@@ -38,7 +38,7 @@ namespace rb {
 /// (~6e-7). Five times their sum.
 inline constexpr float kExactErrorPerDistance = 1e-5f;
 
-/// Most cells along one axis: keeps cell coordinates small and a grid's cell count in 32 bits.
+/// Most cells along one axis (fill_grid also refuses grids of 2^31 cells or more).
 inline constexpr int kMaxCellsPerAxis = 4096;
 
 enum class GridInsert { Exact, Bounds };
@@ -73,7 +73,7 @@ std::vector<float> grid_planes(float lo, float hi, int n);
 /// The cells [first, last] of one axis that the closed interval [lo, hi] touches, clamped.
 void cell_span(const float* planes, int n, float scale, float lo, float hi, int& first, int& last);
 
-/// res / extent per axis (0 where the extent is 0), for GridFrame::scale.
+/// res / extent of one axis (0 where the extent is 0), for GridFrame::scale.
 float cell_scale(const float* planes, int n);
 
 /// Decides the cells a primitive is stored in (see the file comment).
@@ -156,14 +156,6 @@ inline bool grid_start(const Bounds3f& box, const PreparedRay& ray, float& start
     return true;
 }
 
-/// Set on a stored reference whose primitive is stored in more than one cell: only those can be
-/// met twice by a ray, so only those go through the mailbox (whose per-test bookkeeping costs
-/// ~15% on teapot-stadium, where the teapot's triangles sit in one cell each).
-inline constexpr uint32_t kSharedRef = 0x80000000u;
-
-/// Marks the references of primitives stored more than once with kSharedRef.
-void mark_shared(std::span<uint32_t> refs, uint32_t prims, MemoryBudget& budget);
-
 /// A mailbox that remembers nothing: `mailbox=off`.
 struct NoMailbox {
     static constexpr bool enabled = false;
@@ -180,8 +172,8 @@ template <bool AnyHit, class Box, class S>
                 Box& mailbox, S& stats) {
     RB_COUNT(stats, leaf_visits, 1);
     for (uint32_t k = 0; k < count; ++k) {
-        const uint32_t p = refs[k] & ~kSharedRef;
-        if ((refs[k] & kSharedRef) && mailbox.seen(p)) {
+        const uint32_t p = refs[k];
+        if (mailbox.seen(p)) {
             RB_COUNT(stats, mailbox_skips, 1);
             continue;
         }

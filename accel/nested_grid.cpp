@@ -135,7 +135,6 @@ void NestedGrid::build(const BuildContext& ctx) {
     ScopedCharge ids(ctx.budget, all.size() * sizeof(uint32_t), "nested grid build");
     std::iota(all.begin(), all.end(), 0u);
     Builder(*this, Insertion(*scene_, config_.grid.insert, margin), ctx.budget).build(planes, all, 0);
-    mark_shared(refs_, n, ctx.budget);
     ctx.budget.charge(cells_.size() / 8 + 8, "nested grid occupancy");
     occupied_.assign(cells_.size());
     for (uint32_t c = 0; c < cells_.size(); ++c)
@@ -198,7 +197,7 @@ std::string NestedGrid::validate() const {
                     }
                     if (size_t(c.first) + c.count > refs_.size()) return "cell references out of range";
                     for (uint32_t k = c.first; k < c.first + c.count; ++k) {
-                        const uint32_t p = refs_[k] & ~kSharedRef;
+                        const uint32_t p = refs_[k];
                         if (p >= stored.size()) return "primitive id out of range";
                         if (!cell_span_box(f, scene_->prim_bounds(p)).contains(CellBox{{x, y, z}, {x, y, z}}))
                             return "primitive " + std::to_string(p) + " stored outside its bounds' cells";
