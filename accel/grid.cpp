@@ -12,9 +12,7 @@ void UniformGrid::build(const Scene& scene, const GridConfig& config, MemoryBudg
     const uint32_t n = scene.num_primitives();
     if (n == 0) return;
 
-    std::array<int, 3> res = grid_resolution(box_.extent(), config.density * n);
-    for (int a = 0; a < 3; ++a)
-        if (config.resolution[a] > 0) res[a] = config.resolution[a];
+    const std::array<int, 3> res = grid_resolution(box_, config, n);
     budget.charge((size_t(res[0]) + res[1] + res[2] + 3) * sizeof(float), "grid planes");
     for (int a = 0; a < 3; ++a) {
         planes_[a] = grid_planes(box_.lo[a], box_.hi[a], res[a]);

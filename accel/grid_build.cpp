@@ -54,6 +54,13 @@ std::array<int, 3> grid_resolution(const Vec3f& extent, double cells) {
     return n;
 }
 
+std::array<int, 3> grid_resolution(const Bounds3f& box, const GridConfig& config, uint32_t prims) {
+    std::array<int, 3> res = grid_resolution(box.extent(), config.density * prims);
+    for (int a = 0; a < 3; ++a)
+        if (config.resolution[a] > 0) res[a] = config.resolution[a];
+    return res;
+}
+
 std::vector<float> grid_planes(float lo, float hi, int n) {
     std::vector<float> p(size_t(n) + 1);
     for (int i = 0; i <= n; ++i) p[i] = float(double(lo) + (double(hi) - double(lo)) * i / n);

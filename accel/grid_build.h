@@ -67,6 +67,10 @@ GridConfig grid_config(const Params& params);
 /// (flat axes get one cell), each within [1, kMaxCellsPerAxis].
 std::array<int, 3> grid_resolution(const Vec3f& extent, double cells);
 
+/// The top-level resolution of a grid over `box`: from config.density * prims cells, with the
+/// explicit per-axis counts of config.resolution where given.
+std::array<int, 3> grid_resolution(const Bounds3f& box, const GridConfig& config, uint32_t prims);
+
 /// Planes of n cells from lo to hi: ends exact, non-decreasing.
 std::vector<float> grid_planes(float lo, float hi, int n);
 

@@ -61,7 +61,7 @@ public:
                     const Bounds3f cell({frame.planes[0][x], frame.planes[1][y], frame.planes[2][z]},
                                         {frame.planes[0][x + 1], frame.planes[1][y + 1], frame.planes[2][z + 1]});
                     if (count > out_.config_.threshold && depth + 1 < out_.config_.levels) {
-                        const Bounds3f part = occupied(cell, list);
+                        const Bounds3f part = part_reached(cell, list);
                         if (!covered(part, list)) {
                             const uint32_t child = build(child_planes(part, count), list, depth + 1);
                             out_.cells_[level.first_cell + c] = {child, kChild};  // after build() grew cells_
@@ -80,7 +80,7 @@ private:
     // The part of the cell its primitives' bounds reach: a child grid spans only that, so that a
     // small object in a large cell does not land in one child cell again. Every hit in the cell
     // lies in it (see grid_dda.h: its planes lie between the cell's and each primitive's bounds).
-    Bounds3f occupied(const Bounds3f& cell, std::span<const uint32_t> list) const {
+    Bounds3f part_reached(const Bounds3f& cell, std::span<const uint32_t> list) const {
         Bounds3f reach;
         for (uint32_t p : list) reach.extend(insertion_.scene().prim_bounds(p));
         return Bounds3f(max(reach.lo, cell.lo), min(reach.hi, cell.hi));
@@ -116,9 +116,7 @@ void NestedGrid::build(const BuildContext& ctx) {
     const uint32_t n = scene_->num_primitives();
     if (n == 0) return;
 
-    std::array<int, 3> res = grid_resolution(box_.extent(), config_.grid.density * n);
-    for (int a = 0; a < 3; ++a)
-        if (config_.grid.resolution[a] > 0) res[a] = config_.grid.resolution[a];
+    const std::array<int, 3> res = grid_resolution(box_, config_.grid, n);
     std::array<std::vector<float>, 3> planes;
     GridFrame top;
     for (int a = 0; a < 3; ++a) {
