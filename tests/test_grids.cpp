@@ -4,8 +4,6 @@
 // do what they are for. Every check against brute force is bit for bit.
 #include <gtest/gtest.h>
 
-#include <map>
-
 #include "brute.h"
 #include "core/random.h"
 #include "ray_generators.h"
@@ -104,7 +102,7 @@ TEST(GridRobustness, RaysInCellPlanesEdgesAndCorners) {
             for (int z = 0; z <= 4; ++z)
                 for (const Vec3f& d : dirs) {
                     const Vec3f v{float(x), float(y), float(z)};
-                    Ray through;  // from outside the grid, exactly through the lattice point at t = 3
+                    Ray through;  // exactly through the lattice point, at t = 3
                     through.org = v - d * 3.0f;
                     through.dir = d;
                     rays.push_back(through);
