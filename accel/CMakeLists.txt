@@ -13,9 +13,15 @@ add_library(rb_accel STATIC
   brute.cpp
   ${RB_BVH_SOURCES}
   embree_ref.cpp
+  grid_build.cpp
+  grid.cpp
+  nested_grid.cpp
+  macro_grid.cpp
+  proximity_grid.cpp
   registry.cpp
 )
-target_link_libraries(rb_accel PUBLIC rb_core TBB::tbb PRIVATE embree rb_cgal)
+rb_require(Boost libboost-dev)  # header-only: the grids' radix sort
+target_link_libraries(rb_accel PUBLIC rb_core TBB::tbb PRIVATE embree rb_cgal Boost::headers)
 
 add_library(rb_cgal STATIC cgal_aabb.cpp)
 target_link_libraries(rb_cgal PUBLIC rb_core PRIVATE CGAL::CGAL)
