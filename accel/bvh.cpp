@@ -2,12 +2,16 @@
 
 #include <immintrin.h>
 
+#include <chrono>
+#include <numbers>
+#include <type_traits>
+
 namespace rb {
 
 namespace {
 
-/// Enough for any tree build_bvh makes: SAH splits stop at depth 48 and count halving below
-/// that adds at most 32 more levels.
+/// Enough for any tree build_bvh makes: bottom-up trees are rebuilt by halving below depth 64,
+/// which adds at most 32 levels.
 constexpr uint32_t kStackSize = 128;
 
 /// A child to visit: a Node index (count 0) or a leaf's primitive range.
@@ -16,26 +20,118 @@ struct Pending {
     float entry;
 };
 
+BvhSplit parse_split(const std::string& s) {
+    if (s == "midpoint") return BvhSplit::Midpoint;
+    if (s == "median") return BvhSplit::Median;
+    if (s == "sah") return BvhSplit::SweepSah;
+    if (s == "hierarchy") return BvhSplit::Hierarchy;
+    if (s == "lbvh") return BvhSplit::Lbvh;
+    if (s == "sbvh") return BvhSplit::Sbvh;
+    if (s == "incremental") return BvhSplit::Incremental;
+    return BvhSplit::BinnedSah;
+}
+
+void set_child(Bvh::Node& node, int c, const Bounds3f& b, uint32_t first, uint32_t count) {
+    for (int a = 0; a < 3; ++a) {
+        node.planes[a][0][c] = b.lo[a];
+        node.planes[a][1][c] = b.hi[a];
+    }
+    node.first[c] = first;
+    node.count[c] = count;
+}
+
+void set_child(Bvh::SphereNode& node, int c, const BoundingSphere& s, uint32_t first, uint32_t count) {
+    for (int a = 0; a < 3; ++a) node.center[a][c] = s.center[a];
+    node.radius[c] = s.radius;
+    node.first[c] = first;
+    node.count[c] = count;
+}
+
+/// Writes a built tree into traversal nodes of either kind, depth-first, so that a node's
+/// first subtree tends to sit next to it in memory. `volume(t)` is tree node t's volume.
+template <class NodeT, class Volume>
+uint32_t emit_nodes(const BvhTree& tree, std::vector<NodeT>& out, Volume&& volume) {
+    struct Emitted {
+        uint32_t first, count, depth;
+    };
+    auto emit = [&](auto&& self, uint32_t t, uint32_t depth) -> Emitted {
+        const BvhNode& bn = tree.nodes[t];
+        if (bn.is_leaf()) return {bn.index, bn.count, depth};
+        const auto k = uint32_t(out.size());
+        out.emplace_back();
+        const Emitted a = self(self, t + 1, depth + 1), b = self(self, bn.index, depth + 1);
+        set_child(out[k], 0, volume(t + 1), a.first, a.count);
+        set_child(out[k], 1, volume(bn.index), b.first, b.count);
+        return {k, 0, std::max(a.depth, b.depth)};
+    };
+    out.assign(1, NodeT{});
+    set_child(out[0], 1, decltype(volume(0)){}, 0, 0);  // never hit: an empty volume
+    if (tree.nodes.empty()) {
+        set_child(out[0], 0, decltype(volume(0)){}, 0, 0);
+        return 0;
+    }
+    const Emitted root = emit(emit, 0, 0);
+    set_child(out[0], 0, volume(0), root.first, root.count);
+    return root.depth;
+}
+
+/// The inverse of emit_nodes, with each child's volume replaced by `box(node, c)`.
+template <class NodeT, class Box>
+BvhTree tree_of(const std::vector<NodeT>& nodes, Box&& box) {
+    BvhTree tree;
+    auto emit = [&](auto&& self, const NodeT& node, int c) -> uint32_t {
+        const auto out = uint32_t(tree.nodes.size());
+        tree.nodes.push_back({box(node, c), node.first[c], node.count[c]});
+        if (node.count[c] == 0) {
+            const NodeT& inner = nodes[node.first[c]];
+            self(self, inner, 0);
+            tree.nodes[out].index = self(self, inner, 1);
+        }
+        return out;
+    };
+    if (!box(nodes[0], 0).empty()) emit(emit, nodes[0], 0);
+    return tree;
+}
+
 }  // namespace
 
 ParamSchema Bvh::schema() {
     return {
         {"split", ParamType::Choice, "binned-sah",
-         "split strategy: binned SAH (Wald 2007) or full-sweep SAH (MacDonald-Booth 1990)",
-         {"binned-sah", "sah"}},
+         "builder: binned SAH (Wald 2007), full-sweep SAH (MacDonald-Booth 1990), spatial middle, object "
+         "median, the scene's modelling hierarchy with SAH below, Morton-code LBVH (Karras 2012), spatial "
+         "splits (Stich et al. 2009), Goldsmith-Salmon insertion (1987)",
+         {"binned-sah", "sah", "midpoint", "median", "hierarchy", "lbvh", "sbvh", "incremental"}},
         {"leaf", ParamType::Int, "4", "largest leaf; larger nodes are always split", {}, 1, 255},
-        {"bins", ParamType::Int, "16", "bins per axis of the binned builder", {}, 2, 256},
+        {"bins", ParamType::Int, "16", "bins per axis of the binned SAH (also sbvh's, and below hierarchy's objects)",
+         {}, 2, 256},
         {"ct", ParamType::Float, "1", "SAH cost of a traversal step", {}, 1e-6, 1e6},
         {"ci", ParamType::Float, "1", "SAH cost of a primitive test", {}, 1e-6, 1e6},
+        {"alpha", ParamType::Float, "1e-05",
+         "sbvh: try spatial splits where object-split children overlap by more than alpha x the root's area "
+         "(0: everywhere, 1: never)",
+         {}, 0, 1},
+        {"seed", ParamType::Int, "1", "incremental: seed of the insertion order", {}, 0, 1e18},
+        {"bounds", ParamType::Choice, "aabb", "node volumes: axis-aligned boxes or spheres", {"aabb", "sphere"}},
+        {"order", ParamType::Choice, "near-first",
+         "child order: nearer entry first; stored order (still searching every subtree that may hold a closer "
+         "hit); any = near-first but a closest-hit query returns the first leaf's hit without checking the "
+         "other subtrees (breaks closest-hit semantics on purpose: its wrong answers are reported as mismatches)",
+         {"near-first", "unordered", "any"}},
     };
 }
 
 Bvh::Bvh(const Params& params) {
-    config_.split = params.get("split") == "sah" ? BvhSplit::SweepSah : BvhSplit::BinnedSah;
+    config_.split = parse_split(params.get("split"));
     config_.max_leaf = uint32_t(params.get_int("leaf"));
     config_.bins = uint32_t(params.get_int("bins"));
     config_.cost_traversal = float(params.get_float("ct"));
     config_.cost_intersect = float(params.get_float("ci"));
+    config_.alpha = float(params.get_float("alpha"));
+    config_.seed = uint64_t(params.get_int("seed"));
+    bounds_ = params.get("bounds") == "sphere" ? BvhBounds::Sphere : BvhBounds::Aabb;
+    const std::string& order = params.get("order");
+    visit_order_ = order == "unordered" ? BvhOrder::Unordered : order == "any" ? BvhOrder::FirstHit : BvhOrder::NearFirst;
 }
 
 void Bvh::build(const BuildContext& ctx) {
@@ -45,10 +141,19 @@ void Bvh::build(const BuildContext& ctx) {
     std::vector<Bounds3f> boxes(n);
     ScopedCharge box_charge(ctx.budget, boxes.size() * sizeof(Bounds3f), "BVH primitive boxes");
     for (uint32_t p = 0; p < n; ++p) boxes[p] = scene_->prim_bounds(p);
-    const BvhTree tree = build_bvh(boxes, config_, ctx.budget);
 
-    ctx.budget.charge(std::max<size_t>(1, n) * sizeof(Node) + n * sizeof(uint32_t), "BVH nodes");
-    flatten(tree);
+    const auto start = std::chrono::steady_clock::now();
+    const BvhTree tree = build_bvh({boxes, scene_->groups, scene_->num_triangles()}, config_, ctx.budget);
+    builder_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+
+    const size_t node_bytes = bounds_ == BvhBounds::Aabb ? sizeof(Node) : sizeof(SphereNode);
+    ctx.budget.charge((tree.nodes.size() / 2 + 1) * node_bytes + tree.order.size() * sizeof(uint32_t), "BVH nodes");
+    nodes_.clear();
+    sphere_nodes_.clear();
+    if (bounds_ == BvhBounds::Aabb)
+        max_depth_ = emit_nodes(tree, nodes_, [&](uint32_t t) { return tree.nodes[t].bounds; });
+    else
+        flatten_spheres(tree);
     order_ = tree.order;
 
     copied_verts_ = !scene_->has_motion();
@@ -62,111 +167,106 @@ void Bvh::build(const BuildContext& ctx) {
     }
 }
 
-void Bvh::flatten(const BvhTree& tree) {
-    auto set_child = [this](uint32_t node, int c, const Bounds3f& b, uint32_t first, uint32_t count) {
-        for (int a = 0; a < 3; ++a) {
-            nodes_[node].planes[a][0][c] = b.lo[a];
-            nodes_[node].planes[a][1][c] = b.hi[a];
+// Leaf spheres enclose the corners of their primitives' whole boxes (for sbvh too, so that
+// every leaf holding a primitive encloses all of it); interior spheres enclose their children's.
+void Bvh::flatten_spheres(const BvhTree& tree) {
+    std::vector<BoundingSphere> spheres(tree.nodes.size());
+    std::vector<Vec3f> corners;
+    for (size_t t = tree.nodes.size(); t-- > 0;) {  // children follow their parents
+        const BvhNode& node = tree.nodes[t];
+        if (node.is_leaf()) {
+            corners.clear();
+            for (uint32_t i = node.index; i < node.index + node.count; ++i)
+                append_corners(scene_->prim_bounds(tree.order[i]), corners);
+            spheres[t] = min_enclosing_sphere(corners);
+        } else {
+            spheres[t] = enclosing_sphere(spheres[t + 1], spheres[node.index]);
         }
-        nodes_[node].first[c] = first;
-        nodes_[node].count[c] = count;
-    };
-    // Depth-first, so that a node's nearer subtree tends to sit next to it in memory.
-    struct Emitted {
-        uint32_t first, count, depth;
-    };
-    auto emit = [&](auto&& self, uint32_t t, uint32_t depth) -> Emitted {
-        const BvhNode& bn = tree.nodes[t];
-        if (bn.is_leaf()) return {bn.index, bn.count, depth};
-        const auto k = uint32_t(nodes_.size());
-        nodes_.emplace_back();
-        const Emitted a = self(self, t + 1, depth + 1), b = self(self, bn.index, depth + 1);
-        set_child(k, 0, tree.nodes[t + 1].bounds, a.first, a.count);
-        set_child(k, 1, tree.nodes[bn.index].bounds, b.first, b.count);
-        return {k, 0, std::max(a.depth, b.depth)};
-    };
-
-    nodes_.assign(1, Node{});
-    set_child(0, 1, Bounds3f(), 0, 0);  // never hit: an empty box
-    max_depth_ = 0;
-    if (tree.nodes.empty()) {
-        set_child(0, 0, Bounds3f(), 0, 0);
-        return;
     }
-    const Emitted root = emit(emit, 0, 0);
-    set_child(0, 0, tree.nodes[0].bounds, root.first, root.count);
-    max_depth_ = root.depth;
+    max_depth_ = emit_nodes(tree, sphere_nodes_, [&](uint32_t t) { return spheres[t]; });
 }
 
 size_t Bvh::memory_bytes() const {
-    return nodes_.size() * sizeof(Node) + order_.size() * sizeof(uint32_t) + verts_.size() * sizeof(TriangleVerts);
+    return nodes_.size() * sizeof(Node) + sphere_nodes_.size() * sizeof(SphereNode) + order_.size() * sizeof(uint32_t) +
+           verts_.size() * sizeof(TriangleVerts);
 }
 
 StructureStats Bvh::structure_stats() const {
-    // The binary tree's nodes are the children stored in the Nodes (the root is nodes_[0]'s
-    // child 0); SAH cost as in Meister et al. 2021, eq. 1, with this BVH's own constants.
-    double inner_area = 0, leaf_cost = 0, leaves = 0, nodes = 0;
-    for (const Node& node : nodes_)
-        for (int c = 0; c < 2; ++c) {
-            if (&node == &nodes_[0] && c == 1) continue;
-            const Bounds3f b = node.bounds(c);
-            if (b.empty()) continue;
-            ++nodes;
-            if (node.count[c]) {
-                ++leaves;
-                leaf_cost += double(b.area()) * node.count[c];
-            } else {
-                inner_area += double(b.area());
+    // The binary tree's nodes are the children stored in the traversal nodes (the root is
+    // node 0's child 0); SAH cost as in Meister et al. 2021, eq. 1, with this BVH's constants
+    // and each volume's surface area (the probability that a random line hitting the parent
+    // hits a convex child is the ratio of their areas, for spheres as for boxes).
+    double inner_area = 0, leaf_cost = 0, leaves = 0, count = 0, root_area = 0;
+    auto walk = [&](const auto& nodes, auto&& area) {
+        for (size_t k = 0; k < nodes.size(); ++k)
+            for (int c = 0; c < 2; ++c) {
+                if (k == 0 && c == 1) continue;
+                const double a = area(nodes[k], c);
+                if (k == 0) root_area = a;
+                if (nodes[k].count[c] == 0 && nodes[k].first[c] == 0) continue;  // empty tree
+                ++count;
+                if (nodes[k].count[c]) {
+                    ++leaves;
+                    leaf_cost += a * nodes[k].count[c];
+                } else {
+                    inner_area += a;
+                }
             }
-        }
-    const double root_area = nodes_[0].bounds(0).area();
+    };
+    if (bounds_ == BvhBounds::Aabb)
+        walk(nodes_, [](const Node& n, int c) { return double(n.bounds(c).area()); });
+    else
+        walk(sphere_nodes_, [](const SphereNode& n, int c) {
+            return 4.0 * std::numbers::pi * double(n.radius[c]) * double(n.radius[c]);
+        });
     const double sah = root_area > 0 ? (config_.cost_traversal * inner_area + config_.cost_intersect * leaf_cost) / root_area : 0;
-    return {{"nodes", nodes},
+    const double prims = scene_ ? scene_->num_primitives() : 0;
+    return {{"nodes", count},
             {"leaves", leaves},
             {"max_depth", double(max_depth_)},
             {"sah_cost", sah},
-            {"prims_per_leaf", leaves > 0 ? double(order_.size()) / leaves : 0.0}};
+            {"prims_per_leaf", leaves > 0 ? double(order_.size()) / leaves : 0.0},
+            {"refs_per_prim", prims > 0 ? double(order_.size()) / prims : 0.0},
+            {"builder_ms", builder_ms_}};
 }
 
 std::string Bvh::validate() const {
     if (!scene_) return "not built";
-    std::vector<uint32_t> seen(scene_->num_primitives(), 0);
-    // (child reference, parent box, depth)
-    struct Item {
-        uint32_t node;
-        int child;
-        Bounds3f parent;
-        uint32_t depth;
-    };
+    std::vector<Bounds3f> boxes(scene_->num_primitives());
+    for (uint32_t p = 0; p < boxes.size(); ++p) boxes[p] = scene_->prim_bounds(p);
+    // Sphere nodes are checked for topology and references with unbounded boxes, then for
+    // their own containment below.
     const float inf = kInfinity;
-    std::vector<Item> stack{{0, 0, Bounds3f(Vec3f(-inf), Vec3f(inf)), 0}};
-    while (!stack.empty()) {
-        const Item it = stack.back();
-        stack.pop_back();
-        const Node& node = nodes_[it.node];
-        const int c = it.child;
-        const Bounds3f box = node.bounds(c);
-        if (it.depth >= kStackSize) return "deeper than the traversal stack";
-        if (!it.parent.contains(box)) return "a child box pokes out of its parent's";
-        if (node.count[c]) {
-            if (size_t(node.first[c]) + node.count[c] > order_.size()) return "leaf range out of bounds";
-            for (uint32_t i = node.first[c]; i < node.first[c] + node.count[c]; ++i) {
-                const uint32_t p = order_[i];
-                if (p >= seen.size()) return "primitive id out of range";
-                ++seen[p];
-                if (!box.contains(scene_->prim_bounds(p)))
-                    return "primitive " + std::to_string(p) + " pokes out of its leaf";
+    const BvhTree tree = bounds_ == BvhBounds::Aabb
+                             ? tree_of(nodes_, [](const Node& n, int c) { return n.bounds(c); })
+                             : tree_of(sphere_nodes_, [&](const SphereNode& n, int c) {
+                                   return n.radius[c] >= 0.0f ? Bounds3f(Vec3f(-inf), Vec3f(inf)) : Bounds3f();
+                               });
+    if (std::string e = validate_bvh_tree(tree, boxes, config_.split == BvhSplit::Sbvh); !e.empty()) return e;
+    if (bvh_tree_depth(tree) >= kStackSize) return "deeper than the traversal stack";
+    return bounds_ == BvhBounds::Sphere ? validate_spheres() : "";
+}
+
+std::string Bvh::validate_spheres() const {
+    std::vector<Vec3f> corners;
+    for (size_t k = 0; k < sphere_nodes_.size(); ++k)
+        for (int c = 0; c < 2; ++c) {
+            const SphereNode& node = sphere_nodes_[k];
+            const BoundingSphere s = node.sphere(c);
+            if (!(s.radius >= 0.0f)) continue;
+            if (node.count[c] == 0) {
+                const SphereNode& inner = sphere_nodes_[node.first[c]];
+                for (int cc = 0; cc < 2; ++cc)
+                    if (!contains(s, inner.sphere(cc))) return "a child sphere pokes out of its parent's";
+                continue;
             }
-        } else if (!box.empty()) {
-            const uint32_t k = node.first[c];
-            if (k == 0 || k >= nodes_.size()) return "interior child index out of range";
-            for (int cc = 0; cc < 2; ++cc) stack.push_back({k, cc, box, it.depth + 1});
-            for (int cc = 0; cc < 2; ++cc)
-                if (nodes_[k].bounds(cc).empty()) return "empty child below an interior node";
+            for (uint32_t i = node.first[c]; i < node.first[c] + node.count[c]; ++i) {
+                corners.clear();
+                append_corners(scene_->prim_bounds(order_[i]), corners);
+                for (const Vec3f& p : corners)
+                    if (!contains(s, p)) return "primitive " + std::to_string(order_[i]) + " pokes out of its leaf sphere";
+            }
         }
-    }
-    for (size_t p = 0; p < seen.size(); ++p)
-        if (seen[p] != 1) return "primitive " + std::to_string(p) + " is referenced " + std::to_string(seen[p]) + " times";
     return "";
 }
 
@@ -248,18 +348,45 @@ struct BoxTester {
     }
 };
 
+/// Both children's spheres, in double with bounding_volumes.h's inflation: no sphere is missed
+/// where a box it encloses would be hit, and its entry is never farther than that box's.
+struct SphereTester {
+    VolumeRay ray;
+
+    explicit SphereTester(const PreparedRay& r) : ray(r) {}
+
+    template <bool ZeroDir>
+    int test(const Bvh::SphereNode& node, float cull, float& e0, float& e1) const {
+        e0 = e1 = kInfinity;
+        return int(hit_sphere_volume(ray, node.sphere(0), cull, e0)) |
+               int(hit_sphere_volume(ray, node.sphere(1), cull, e1)) << 1;
+    }
+};
+
 }  // namespace
 
-void Bvh::prefetch_child(const Node& node, int c) const {
-    const void* p = node.count[c] == 0 ? static_cast<const void*>(nodes_.data() + node.first[c])
+template <>
+const std::vector<Bvh::Node>& Bvh::nodes<Bvh::Node>() const {
+    return nodes_;
+}
+template <>
+const std::vector<Bvh::SphereNode>& Bvh::nodes<Bvh::SphereNode>() const {
+    return sphere_nodes_;
+}
+
+template <class NodeT>
+void Bvh::prefetch_child(const NodeT& node, int c) const {
+    const void* p = node.count[c] == 0 ? static_cast<const void*>(nodes<NodeT>().data() + node.first[c])
                     : copied_verts_     ? static_cast<const void*>(verts_.data() + node.first[c])
                                         : static_cast<const void*>(order_.data() + node.first[c]);
     _mm_prefetch(static_cast<const char*>(p), _MM_HINT_T0);
 }
 
-template <bool AnyHit, bool ZeroDir, class S>
+template <class NodeT, BvhOrder O, bool AnyHit, bool ZeroDir, class S>
 void Bvh::traverse(const PreparedRay& r, Hit& hit, bool& found, S& stats) const {
-    const BoxTester boxes(r);
+    using Tester = std::conditional_t<std::is_same_v<NodeT, Node>, BoxTester, SphereTester>;
+    const Tester tester(r);
+    const NodeT* const nodes = this->nodes<NodeT>().data();
     // Box distances carry a few ulps of rounding, so boxes are culled against the best distance
     // widened by the same factor as the far planes: a primitive exactly at the best distance
     // (which may still win the tie on primitive id) or exactly at the ray's tmax is never lost.
@@ -271,18 +398,18 @@ void Bvh::traverse(const PreparedRay& r, Hit& hit, bool& found, S& stats) const 
     Pending current{0, 0, r.tmin};
     for (;;) {
         if (current.count == 0) {
-            const Node& node = nodes_[current.first];
+            const NodeT& node = nodes[current.first];
             RB_COUNT(stats, node_visits, current.first != 0);
-            // Start fetching both children while this node's boxes are tested: the next node's
-            // address is known only after the test, and waiting for its line from L2 or L3
-            // would otherwise sit on the critical path of every step.
+            // Start fetching both children while this node's volumes are tested: the next
+            // node's address is known only after the test, and waiting for its line from L2 or
+            // L3 would otherwise sit on the critical path of every step.
             prefetch_child(node, 0);
             prefetch_child(node, 1);
             float e0, e1;
-            const int mask = boxes.test<ZeroDir>(node, cull, e0, e1);
+            const int mask = tester.template test<ZeroDir>(node, cull, e0, e1);
             if (mask == 3) {
-                // Both hit: visit the nearer first, push the other with its entry distance.
-                if (e1 < e0) {
+                // Both hit: visit one first, push the other with its entry distance.
+                if (O != BvhOrder::Unordered && e1 < e0) {
                     stack[size++] = {node.first[0], node.count[0], e0};
                     current = {node.first[1], node.count[1], e1};
                 } else {
@@ -303,6 +430,7 @@ void Bvh::traverse(const PreparedRay& r, Hit& hit, bool& found, S& stats) const 
             RB_COUNT(stats, node_visits, 1);
             RB_COUNT(stats, leaf_visits, 1);
             RB_COUNT(stats, prim_tests, current.count);
+            bool closer_here = false;
             for (uint32_t i = current.first; i < current.first + current.count; ++i) {
                 const uint32_t prim = order_[i];
                 float t, u, v;
@@ -316,8 +444,11 @@ void Bvh::traverse(const PreparedRay& r, Hit& hit, bool& found, S& stats) const 
                     hit = {t, u, v, prim};
                     tmax = t;
                     cull = t * kRobustFarScale;
+                    closer_here = true;
                 }
             }
+            if (!closer_here) RB_COUNT(stats, leaf_misses, 1);
+            if (O == BvhOrder::FirstHit && closer_here) return;
         }
         // Pop the next subtree that may still hold a hit no farther than the best so far (an
         // equal distance may still win the tie on primitive id).
@@ -332,10 +463,30 @@ void Bvh::traverse(const PreparedRay& r, Hit& hit, bool& found, S& stats) const 
 template <bool AnyHit, class S>
 bool Bvh::dispatch(const PreparedRay& ray, Hit& hit, S& stats) const {
     bool found = false;
-    if (ray.dir.x == 0.0f || ray.dir.y == 0.0f || ray.dir.z == 0.0f)
-        traverse<AnyHit, true>(ray, hit, found, stats);
-    else
-        traverse<AnyHit, false>(ray, hit, found, stats);
+    const bool zero_dir = ray.dir.x == 0.0f || ray.dir.y == 0.0f || ray.dir.z == 0.0f;
+    auto run = [&]<class NodeT, BvhOrder O>() {
+        if constexpr (std::is_same_v<NodeT, Node>) {
+            if (zero_dir) return traverse<NodeT, O, AnyHit, true>(ray, hit, found, stats);
+        }
+        traverse<NodeT, O, AnyHit, false>(ray, hit, found, stats);
+    };
+    // An any-hit query stops at its first hit under every order.
+    const BvhOrder order = AnyHit && visit_order_ == BvhOrder::FirstHit ? BvhOrder::NearFirst : visit_order_;
+    const bool spheres = bounds_ == BvhBounds::Sphere;
+    switch (order) {
+        case BvhOrder::NearFirst:
+            spheres ? run.template operator()<SphereNode, BvhOrder::NearFirst>()
+                    : run.template operator()<Node, BvhOrder::NearFirst>();
+            break;
+        case BvhOrder::Unordered:
+            spheres ? run.template operator()<SphereNode, BvhOrder::Unordered>()
+                    : run.template operator()<Node, BvhOrder::Unordered>();
+            break;
+        case BvhOrder::FirstHit:
+            spheres ? run.template operator()<SphereNode, BvhOrder::FirstHit>()
+                    : run.template operator()<Node, BvhOrder::FirstHit>();
+            break;
+    }
     return found;
 }
 

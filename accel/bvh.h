@@ -1,61 +1,40 @@
-// Bounding volume hierarchy: a binary tree of axis-aligned boxes over the primitives.
+// Bounding volume hierarchy: a binary tree of bounding volumes over the primitives (Clark 1976;
+// Rubin & Whitted 1980; Kay & Kajiya 1986).
 //
-//   Builders (bvh_build.cpp): binned SAH (Wald, "On fast construction of SAH-based bounding
-//   volume hierarchies", IEEE RT 2007) and full-sweep SAH (Goldsmith & Salmon 1987; MacDonald &
-//   Booth, "Heuristics for ray tracing using space subdivision", 1990). They see only primitive
-//   boxes and return a node array plus a primitive order, so further split strategies plug in
-//   without touching traversal.
+//   Builders (bvh_build*.cpp, see bvh_build.h): midpoint, median, full-sweep SAH, binned SAH,
+//   the modelling hierarchy, LBVH, SBVH and Goldsmith-Salmon insertion. They see primitive
+//   boxes only and return a node array plus a primitive order.
 //
-//   Traversal (bvh.cpp): stack-based and ordered. Each traversal node holds the boxes of both
-//   children of a binary node (Aila & Laine, "Understanding the efficiency of ray traversal on
-//   GPUs", HPG 2009), so one 64-byte cache line serves both box tests. The nearer child is
-//   visited first and the farther one is pushed with its entry distance: it is skipped once a
-//   closer hit is known but still searched while it may hold one (children overlap). Any-hit
-//   queries stop at the first hit. Box tests use Ize's conservative far distance, so no leaf
-//   holding a hit is ever culled by rounding.
+//   Node bounds: axis-aligned boxes, or spheres (the oldest kind: Rubin & Whitted's and Kay &
+//   Kajiya's hierarchies bounded objects by spheres and slabs). A sphere node encloses its
+//   children's spheres and, at a leaf, the boxes of its primitives, and is tested in double
+//   with the conservative inflation of bounding_volumes.h.
+//
+//   Traversal (bvh.cpp): stack-based. Each traversal node holds the volumes of both children of a
+//   binary node (Aila & Laine, "Understanding the efficiency of ray traversal on GPUs", HPG
+//   2009), so one cache line serves both tests. The lecture's two rules are parameters:
+//   order=near-first visits the nearer child first and pushes the other with its entry distance
+//   (skipped once a closer hit is known, but searched while it may hold one: children overlap);
+//   order=unordered visits children in their stored order, still searching every subtree that
+//   may hold a closer hit; order=any descends near-first but returns the first leaf's hit without
+//   looking at the subtrees left on the stack, i.e. it breaks the second rule on purpose. Its
+//   closest hits can then be farther than the true ones, and the harness reports every such ray
+//   as a mismatch. Any-hit queries stop at the first hit under every order. Box tests use Ize's
+//   conservative far distance, so no leaf holding a hit is ever culled by rounding.
 #pragma once
 
 #include <span>
 #include <vector>
 
+#include "bounding_volumes.h"
+#include "bvh_build.h"
 #include "core/accelerator.h"
 #include "core/params.h"
 
 namespace rb {
 
-/// A node of a built tree, depth-first (as pbrt's LinearBVHNode): the first child of an
-/// interior node follows it directly, so only the second child's index is stored.
-struct BvhNode {
-    Bounds3f bounds;
-    uint32_t index = 0;  ///< leaf: first slot in the primitive order; interior: second child
-    uint32_t count = 0;  ///< primitives in a leaf; 0 for an interior node
-    bool is_leaf() const { return count != 0; }
-};
-
-enum class BvhSplit { BinnedSah, SweepSah };
-
-struct BvhBuildConfig {
-    BvhSplit split = BvhSplit::BinnedSah;
-    /// Largest leaf: a node with more primitives is always split.
-    uint32_t max_leaf = 4;
-    /// Bins per axis of the binned builder; more bins approach the full sweep at more cost.
-    uint32_t bins = 16;
-    /// SAH constants: cost of one traversal step and of one primitive test.
-    float cost_traversal = 1.0f;
-    float cost_intersect = 1.0f;
-    int threads = 1;
-};
-
-/// A built hierarchy: nodes[0] is the root; `order` lists primitive ids, leaves own ranges of it.
-struct BvhTree {
-    std::vector<BvhNode> nodes;
-    std::vector<uint32_t> order;
-};
-
-/// Builds a hierarchy over primitive boxes, charging its memory to `budget` while it runs.
-/// Deterministic: the same boxes and config give the same tree for any thread count.
-BvhTree build_bvh(std::span<const Bounds3f> prim_bounds, const BvhBuildConfig& config,
-                  MemoryBudget& budget);
+enum class BvhBounds { Aabb, Sphere };
+enum class BvhOrder { NearFirst, Unordered, FirstHit };
 
 class Bvh final : public BatchTraversal<Bvh> {
 public:
@@ -67,11 +46,12 @@ public:
     }
     void build(const BuildContext& ctx) override;
     size_t memory_bytes() const override;
+    /// nodes, leaves, max_depth, sah_cost (with sphere areas for sphere nodes), prims_per_leaf,
+    /// refs_per_prim (above 1 only for sbvh's duplicates) and builder_ms (the builder alone).
     StructureStats structure_stats() const override;
 
-    /// Structural invariants of the traversal structure: every primitive referenced exactly
-    /// once, child boxes inside their parent's, primitive boxes inside their leaf's, no empty
-    /// interior node, depth within the traversal stack. Returns "" or the first violation.
+    /// Structural invariants of the traversal structure (validate_bvh_tree's, for sphere nodes
+    /// their analogues) plus depth within the traversal stack. Returns "" or the first violation.
     std::string validate() const override;
 
     template <class S> void closest(const PreparedRay& ray, Hit& hit, S& stats) const;
@@ -89,26 +69,44 @@ public:
         }
     };
 
+    /// Both children's spheres, the same topology as Node. 48 bytes.
+    struct alignas(16) SphereNode {
+        float center[3][2];  ///< [axis][child]
+        float radius[2];     ///< negative for the unused child of the root node
+        uint32_t first[2];
+        uint32_t count[2];
+
+        BoundingSphere sphere(int c) const { return {{center[0][c], center[1][c], center[2][c]}, radius[c]}; }
+    };
+
 private:
     template <bool AnyHit, class S> bool dispatch(const PreparedRay& ray, Hit& hit, S& stats) const;
-    template <bool AnyHit, bool ZeroDir, class S>
+    template <class NodeT, BvhOrder O, bool AnyHit, bool ZeroDir, class S>
     void traverse(const PreparedRay& ray, Hit& hit, bool& found, S& stats) const;
-    void flatten(const BvhTree& tree);
-    void prefetch_child(const Node& node, int c) const;
+    template <class NodeT> void prefetch_child(const NodeT& node, int c) const;
+    template <class NodeT> const std::vector<NodeT>& nodes() const;
+    void flatten_spheres(const BvhTree& tree);
+    std::string validate_spheres() const;
 
     struct TriangleVerts {
         Vec3f p0, p1, p2;
     };
 
     BvhBuildConfig config_;
+    BvhBounds bounds_ = BvhBounds::Aabb;
+    BvhOrder visit_order_ = BvhOrder::NearFirst;
     const Scene* scene_ = nullptr;
-    std::vector<Node> nodes_;  ///< nodes_[0] holds the root (child 0) and an empty child 1
+    /// The traversal nodes of the chosen bounds (the other vector is empty); node 0 holds the
+    /// root as child 0 and an unused child 1.
+    std::vector<Node> nodes_;
+    std::vector<SphereNode> sphere_nodes_;
     std::vector<uint32_t> order_;
     /// Vertices of static triangles copied into leaf order, so a leaf reads contiguous memory;
     /// the floats are the scene's own, so the shared test gives the oracle's exact answer.
     std::vector<TriangleVerts> verts_;
     bool copied_verts_ = false;
     uint32_t max_depth_ = 0;
+    double builder_ms_ = 0;
 };
 
 extern template class BatchTraversal<Bvh>;

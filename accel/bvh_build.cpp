@@ -1,262 +1,576 @@
-// Top-down SAH builders for the BVH: binned (Wald 2007) and full sweep (MacDonald & Booth 1990).
+// The top-down BVH builders (binned SAH, full-sweep SAH, midpoint, median), the assembly every
+// builder ends with, the tree validator, and build_bvh, which picks a builder.
 //
-// A node's primitives are partitioned in place in one index array, so every leaf owns a
-// contiguous range of it. Subtrees above a size threshold are built as parallel tasks; nodes are
-// numbered afterwards by a depth-first walk, so the result does not depend on the thread count.
+// Binned SAH follows Wald 2007 with the layout tricks of fast builders (Embree's among them):
+// references are 32-byte SSE records moved by an in-place partition, the three bin indices of a
+// centroid come from one SSE multiply, bins live on the stack, and a node's bounds and centroid
+// bounds are accumulated while its parent partitions, so each level reads its references twice
+// (binning, partition) and allocates nothing. Large nodes bin in parallel; subtrees of large
+// nodes are parallel tasks.
+#include "bvh_build_internal.h"
+
 #include <algorithm>
-#include <atomic>
 #include <numeric>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
 #include <tbb/task_arena.h>
-#include <tbb/task_group.h>
-
-#include "bvh.h"
 
 namespace rb {
 
+namespace bvh_detail {
+
 namespace {
 
-/// Below this depth the SAH decides; past it nodes are halved by count, which bounds the depth
-/// (and so the traversal stack) even for inputs where SAH keeps peeling off single primitives.
-constexpr uint32_t kSahDepthLimit = 48;
+/// Subtrees and binning passes at least this large run in parallel when threads > 1.
 constexpr uint32_t kParallelThreshold = 4096;
+constexpr size_t kParallelBinning = 1u << 16;
 
-struct BuildNode {
-    Bounds3f bounds;
-    uint32_t begin = 0, end = 0;
-    uint32_t left = 0, right = 0;  ///< children; both 0 for a leaf
+/// The binning of one node: the same computation decides a centroid's bin when binning and
+/// when partitioning, so a centroid on a bin boundary is never counted on one side and moved
+/// to the other. Axes whose centroids do not spread get scale 0: everything lands in bin 0.
+struct Binning {
+    __m128 origin, scale;
+    __m128i last;
+
+    Binning(const Box4& centroids, uint32_t bins) : origin(centroids.lo), last(_mm_set1_epi32(int(bins) - 1)) {
+        alignas(16) float lo[4], hi[4], s[4];
+        _mm_store_ps(lo, centroids.lo);
+        _mm_store_ps(hi, centroids.hi);
+        for (int a = 0; a < 4; ++a) {
+            const float extent = hi[a] - lo[a], sc = float(bins) / extent;
+            s[a] = a < 3 && extent > 0.0f && std::isfinite(sc) ? sc : 0.0f;
+        }
+        scale = _mm_load_ps(s);
+    }
+    Binning(__m128 o, __m128 s, uint32_t bins) : origin(o), scale(s), last(_mm_set1_epi32(int(bins) - 1)) {}
+
+    __m128i bins(__m128 centroid2) const {
+        const __m128i b = _mm_cvttps_epi32(_mm_mul_ps(_mm_sub_ps(centroid2, origin), scale));
+        return _mm_max_epi32(_mm_min_epi32(b, last), _mm_setzero_si128());
+    }
+    bool splittable(int axis) const {
+        alignas(16) float s[4];
+        _mm_store_ps(s, scale);
+        return s[axis] > 0.0f;
+    }
 };
 
-struct Split {
-    int axis = -1;
-    float cost = kInfinity;
-    uint32_t bin = 0;  ///< binned: last bin on the left; sweep: size of the left side
+/// Per-axis bins of one node. Only the first `k` of each axis are initialised: a node with 16
+/// bins must not pay for clearing 256.
+struct Bins {
+    __m128 lo[3][kMaxBins], hi[3][kMaxBins];
+    uint32_t count[3][kMaxBins];
+
+    explicit Bins(uint32_t k) {
+        for (int a = 0; a < 3; ++a)
+            for (uint32_t b = 0; b < k; ++b) {
+                lo[a][b] = _mm_set1_ps(kInfinity);
+                hi[a][b] = _mm_set1_ps(-kInfinity);
+                count[a][b] = 0;
+            }
+    }
+    void add(const Bins& o, uint32_t k) {
+        for (int a = 0; a < 3; ++a)
+            for (uint32_t b = 0; b < k; ++b) {
+                lo[a][b] = _mm_min_ps(lo[a][b], o.lo[a][b]);
+                hi[a][b] = _mm_max_ps(hi[a][b], o.hi[a][b]);
+                count[a][b] += o.count[a][b];
+            }
+    }
+    void insert(int axis, int bin, __m128 l, __m128 h) {
+        lo[axis][bin] = _mm_min_ps(lo[axis][bin], l);
+        hi[axis][bin] = _mm_max_ps(hi[axis][bin], h);
+        ++count[axis][bin];
+    }
 };
 
-class Builder {
-public:
-    Builder(std::span<const Bounds3f> boxes, const BvhBuildConfig& config)
-        : boxes_(boxes), config_(config), centroids_(boxes.size()), ids_(boxes.size()),
-          nodes_(std::max<size_t>(1, 2 * boxes.size() - 1)) {
-        for (size_t i = 0; i < boxes.size(); ++i) centroids_[i] = boxes[i].center();
-        std::iota(ids_.begin(), ids_.end(), 0u);
+void bin_refs(std::span<const PrimRef> refs, const Binning& binning, Bins& bins) {
+    for (const PrimRef& r : refs) {
+        const __m128 lo = r.lo4(), hi = r.hi4();
+        const __m128i b = binning.bins(_mm_add_ps(lo, hi));
+        bins.insert(0, _mm_cvtsi128_si32(b), lo, hi);
+        bins.insert(1, _mm_extract_epi32(b, 1), lo, hi);
+        bins.insert(2, _mm_extract_epi32(b, 2), lo, hi);
+    }
+}
+
+}  // namespace
+
+std::vector<PrimRef> make_prim_refs(std::span<const Bounds3f> boxes) {
+    std::vector<PrimRef> refs(boxes.size());
+    for (size_t i = 0; i < boxes.size(); ++i) refs[i] = PrimRef(boxes[i], uint32_t(i));
+    return refs;
+}
+
+RangeBounds range_bounds(std::span<const PrimRef> refs) {
+    RangeBounds b;
+    for (const PrimRef& r : refs) {
+        const __m128 lo = r.lo4(), hi = r.hi4();
+        b.box.extend(lo, hi);
+        const __m128 c = _mm_add_ps(lo, hi);
+        b.centroids.extend(c, c);
+    }
+    return b;
+}
+
+BinnedSplit find_binned_split(std::span<const PrimRef> refs, const RangeBounds& bounds, uint32_t k,
+                              const BvhBuildConfig& config) {
+    const Binning binning(bounds.centroids, k);
+    Bins bins(k);
+    if (refs.size() >= kParallelBinning && config.threads > 1) {
+        // Min, max and sums are exact, so merging per-chunk bins gives the sequential result.
+        bins = tbb::parallel_reduce(
+            tbb::blocked_range<size_t>(0, refs.size(), kParallelBinning / 4), Bins(k),
+            [&](const tbb::blocked_range<size_t>& r, Bins acc) {
+                bin_refs(refs.subspan(r.begin(), r.size()), binning, acc);
+                return acc;
+            },
+            [k](Bins a, const Bins& b) {
+                a.add(b, k);
+                return a;
+            },
+            tbb::simple_partitioner());
+    } else {
+        bin_refs(refs, binning, bins);
     }
 
-    BvhTree run() {
-        nodes_[0].begin = 0;
-        nodes_[0].end = uint32_t(ids_.size());
-        next_node_ = 1;
-        tbb::task_arena arena(std::max(1, config_.threads));
-        arena.execute([&] {
-            tbb::task_group group;
-            build(0, 0, group);
-            group.wait();
-        });
-        BvhTree tree;
-        tree.nodes.reserve(next_node_);
-        flatten(0, tree);
-        tree.order = std::move(ids_);
-        return tree;
-    }
-
-private:
-    void build(uint32_t index, uint32_t depth, tbb::task_group& group) {
-        BuildNode& node = nodes_[index];
-        Bounds3f centroid_bounds;
-        for (uint32_t i = node.begin; i < node.end; ++i) {
-            node.bounds.extend(boxes_[ids_[i]]);
-            centroid_bounds.extend(centroids_[ids_[i]]);
+    BinnedSplit best;
+    best.origin = binning.origin;
+    best.scale = binning.scale;
+    const float parent_area = bounds.box.area();
+    Box4 right_box[kMaxBins];
+    uint32_t right_count[kMaxBins];
+    for (int axis = 0; axis < 3; ++axis) {
+        if (!binning.splittable(axis)) continue;
+        Box4 acc;
+        uint32_t count = 0;
+        for (uint32_t b = k - 1; b > 0; --b) {
+            acc.extend(bins.lo[axis][b], bins.hi[axis][b]);
+            count += bins.count[axis][b];
+            right_box[b] = acc;
+            right_count[b] = count;
         }
-        const uint32_t n = node.end - node.begin;
-        if (n <= 1) return;
-
-        uint32_t mid = node.begin;  // the split; node.begin while none is chosen
-        if (depth < kSahDepthLimit) {
-            const Split split = config_.split == BvhSplit::BinnedSah
-                                    ? find_binned(node, Binning(centroid_bounds, config_.bins))
-                                    : find_sweep(node);
-            const float leaf_cost = config_.cost_intersect * float(n);
-            if (n <= config_.max_leaf && (split.axis < 0 || leaf_cost <= split.cost)) return;
-            if (split.axis >= 0) mid = partition(node, Binning(centroid_bounds, config_.bins), split);
-        }
-        if (mid == node.begin) {
-            if (n <= config_.max_leaf) return;
-            mid = halve(node, centroid_bounds);
-        }
-
-        const uint32_t left = next_node_.fetch_add(2);
-        node.left = left;
-        node.right = left + 1;
-        nodes_[left].begin = node.begin;
-        nodes_[left].end = mid;
-        nodes_[left + 1].begin = mid;
-        nodes_[left + 1].end = node.end;
-        if (n >= kParallelThreshold && config_.threads > 1) {
-            group.run([this, left, depth, &group] { build(left, depth + 1, group); });
-            build(left + 1, depth + 1, group);
-        } else {
-            build(left, depth + 1, group);
-            build(left + 1, depth + 1, group);
-        }
-    }
-
-    float split_cost(float left_area, uint32_t nl, float right_area, uint32_t nr,
-                     float parent_area) const {
-        return config_.cost_traversal +
-               config_.cost_intersect * (left_area * float(nl) + right_area * float(nr)) / parent_area;
-    }
-
-    // One function decides the bin of a centroid, for binning and for partitioning alike, so
-    // that a centroid on a bin boundary is never counted on one side and moved to the other.
-    struct Binning {
-        Vec3f lo, scale;
-        uint32_t bins;
-        Binning(const Bounds3f& cb, uint32_t k) : lo(cb.lo), bins(k) {
-            const Vec3f e = cb.hi - cb.lo;
-            for (int a = 0; a < 3; ++a) {
-                const float sc = float(k) / e[a];
-                scale[a] = e[a] > 0.0f && std::isfinite(sc) ? sc : 0.0f;
+        acc = Box4();
+        count = 0;
+        for (uint32_t b = 0; b + 1 < k; ++b) {
+            acc.extend(bins.lo[axis][b], bins.hi[axis][b]);
+            count += bins.count[axis][b];
+            const uint32_t nr = right_count[b + 1];
+            if (count == 0 || nr == 0) continue;
+            const float cost = split_cost(config, acc.area(), count, right_box[b + 1].area(), nr, parent_area);
+            if (cost < best.cost) {
+                best.axis = axis;
+                best.bin = b;
+                best.cost = cost;
+                best.left_box = acc.bounds();
+                best.right_box = right_box[b + 1].bounds();
             }
         }
-        bool splittable(int axis) const { return scale[axis] > 0.0f; }
-        uint32_t bin(const Vec3f& c, int axis) const {
-            const int b = int((c[axis] - lo[axis]) * scale[axis]);
-            return uint32_t(std::clamp(b, 0, int(bins) - 1));
-        }
+    }
+    return best;
+}
+
+uint32_t partition_binned(std::span<PrimRef> refs, const BinnedSplit& split, uint32_t k, RangeBounds& left,
+                          RangeBounds& right) {
+    const Binning binning(split.origin, split.scale, k);
+    const int axis = split.axis;
+    auto is_left = [&](const PrimRef& r) {
+        alignas(16) int b[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(b), binning.bins(r.centroid2()));
+        return uint32_t(b[axis]) <= split.bin;
     };
+    auto add = [](RangeBounds& side, const PrimRef& r) {
+        const __m128 lo = r.lo4(), hi = r.hi4(), c = _mm_add_ps(lo, hi);
+        side.box.extend(lo, hi);
+        side.centroids.extend(c, c);
+    };
+    size_t i = 0, j = refs.size();
+    for (;;) {
+        while (i < j && is_left(refs[i])) add(left, refs[i++]);
+        while (i < j && !is_left(refs[j - 1])) add(right, refs[--j]);
+        if (i >= j) break;
+        std::swap(refs[i], refs[j - 1]);
+        add(left, refs[i++]);
+        add(right, refs[--j]);
+    }
+    return uint32_t(i);
+}
 
-    Split find_binned(const BuildNode& node, const Binning& binning) const {
-        const uint32_t k = config_.bins;
-        std::vector<Bounds3f> bin_bounds(3 * k);
-        std::vector<uint32_t> bin_count(3 * k, 0);
-        for (uint32_t i = node.begin; i < node.end; ++i) {
-            const uint32_t p = ids_[i];
-            for (int axis = 0; axis < 3; ++axis) {
-                if (!binning.splittable(axis)) continue;
-                const uint32_t b = axis * k + binning.bin(centroids_[p], axis);
-                bin_bounds[b].extend(boxes_[p]);
-                ++bin_count[b];
+TopDownBuilder::TopDownBuilder(std::span<PrimRef> refs, const BvhBuildConfig& config, NodePool& pool)
+    : refs_(refs), config_(config), strategy_(config.split), pool_(pool) {}
+
+uint32_t TopDownBuilder::build(uint32_t begin, uint32_t end, uint32_t depth) {
+    const uint32_t root = pool_.allocate();
+    pool_[root] = BuildNode{};
+    pool_[root].begin = begin;
+    pool_[root].end = end;
+    const RangeBounds bounds = range_bounds(refs_.subspan(begin, end - begin));
+    if (config_.threads > 1) {
+        tbb::task_group group;
+        build_node(root, bounds, depth, &group);
+        group.wait();
+    } else {
+        build_node(root, bounds, depth, nullptr);
+    }
+    return root;
+}
+
+void TopDownBuilder::build_node(uint32_t k, const RangeBounds& bounds, uint32_t depth, tbb::task_group* group) {
+    BuildNode& node = pool_[k];
+    node.bounds = bounds.box.bounds();
+    RangeBounds left, right;
+    const uint32_t mid = split(node, bounds, depth, left, right);
+    if (mid == node.begin) return;
+
+    const uint32_t c = pool_.allocate(2);
+    node.child[0] = c;
+    node.child[1] = c + 1;
+    pool_[c] = BuildNode{};
+    pool_[c].begin = node.begin;
+    pool_[c].end = mid;
+    pool_[c + 1] = BuildNode{};
+    pool_[c + 1].begin = mid;
+    pool_[c + 1].end = node.end;
+    if (group && node.end - node.begin >= kParallelThreshold) {
+        group->run([this, c, left, depth, group] { build_node(c, left, depth + 1, group); });
+        build_node(c + 1, right, depth + 1, group);
+    } else {
+        build_node(c, left, depth + 1, group);
+        build_node(c + 1, right, depth + 1, group);
+    }
+}
+
+uint32_t TopDownBuilder::split(const BuildNode& node, const RangeBounds& bounds, uint32_t depth, RangeBounds& left,
+                               RangeBounds& right) {
+    const uint32_t n = node.end - node.begin;
+    if (n <= 1) return node.begin;
+    const float leaf_cost = config_.cost_intersect * float(n);
+    const bool small = n <= config_.max_leaf;
+    uint32_t mid = node.begin;
+    if (depth < kSahDepthLimit) {
+        switch (strategy_) {
+            case BvhSplit::BinnedSah: {
+                std::span<PrimRef> range = refs_.subspan(node.begin, n);
+                const BinnedSplit s = find_binned_split(range, bounds, config_.bins, config_);
+                if (small && (s.axis < 0 || leaf_cost <= s.cost)) return node.begin;
+                if (s.axis >= 0) return node.begin + partition_binned(range, s, config_.bins, left, right);
+                break;
+            }
+            case BvhSplit::SweepSah: {
+                float cost = kInfinity;
+                mid = split_sweep(node, cost);
+                if (small && (mid == node.begin || leaf_cost <= cost)) return node.begin;
+                break;
+            }
+            case BvhSplit::Midpoint:
+                if (small) return node.begin;
+                return split_midpoint(node, bounds, left, right);
+            default:
+                break;
+        }
+    }
+    if (mid == node.begin) {
+        if (small) return node.begin;
+        mid = halve(node, bounds);
+    }
+    left = range_bounds(refs_.subspan(node.begin, mid - node.begin));
+    right = range_bounds(refs_.subspan(mid, node.end - mid));
+    return mid;
+}
+
+void TopDownBuilder::sort_by_centroid(uint32_t begin, uint32_t end, int axis) {
+    std::sort(refs_.begin() + begin, refs_.begin() + end, [axis](const PrimRef& a, const PrimRef& b) {
+        const float ca = a.centroid2(axis), cb = b.centroid2(axis);
+        return ca < cb || (ca == cb && a.id < b.id);
+    });
+}
+
+// MacDonald & Booth's sweep: every boundary between centroid-sorted neighbours on each axis.
+// Leaves the range sorted on the best axis and returns the boundary (node.begin if none).
+uint32_t TopDownBuilder::split_sweep(const BuildNode& node, float& best_cost) {
+    const uint32_t n = node.end - node.begin;
+    const float parent_area = node.bounds.area();
+    std::vector<float> right_area(n);
+    int best_axis = -1;
+    uint32_t best_left = 0;
+    for (int axis = 0; axis < 3; ++axis) {
+        sort_by_centroid(node.begin, node.end, axis);
+        const PrimRef* r = refs_.data() + node.begin;
+        Box4 acc;
+        for (uint32_t i = n - 1; i > 0; --i) {
+            acc.extend(r[i].lo4(), r[i].hi4());
+            right_area[i] = acc.area();
+        }
+        acc = Box4();
+        for (uint32_t i = 0; i + 1 < n; ++i) {
+            acc.extend(r[i].lo4(), r[i].hi4());
+            const uint32_t nl = i + 1;
+            const float cost = split_cost(config_, acc.area(), nl, right_area[i + 1], n - nl, parent_area);
+            if (cost < best_cost) {
+                best_cost = cost;
+                best_axis = axis;
+                best_left = nl;
             }
         }
-        Split best;
-        const float parent_area = node.bounds.area();
-        std::vector<float> right_area(k);
-        std::vector<uint32_t> right_count(k);
-        for (int axis = 0; axis < 3; ++axis) {
-            if (!binning.splittable(axis)) continue;
-            const Bounds3f* bb = &bin_bounds[axis * k];
-            const uint32_t* bc = &bin_count[axis * k];
-            Bounds3f acc;
-            uint32_t count = 0;
-            for (uint32_t b = k - 1; b > 0; --b) {
-                acc.extend(bb[b]);
-                count += bc[b];
-                right_area[b] = acc.area();
-                right_count[b] = count;
-            }
-            acc = Bounds3f();
-            count = 0;
-            for (uint32_t b = 0; b + 1 < k; ++b) {
-                acc.extend(bb[b]);
-                count += bc[b];
-                const uint32_t nr = right_count[b + 1];
-                if (count == 0 || nr == 0) continue;
-                const float cost = split_cost(acc.area(), count, right_area[b + 1], nr, parent_area);
-                if (cost < best.cost) best = {axis, cost, b};
-            }
-        }
-        return best;
     }
+    if (best_axis < 0) return node.begin;
+    if (best_axis != 2) sort_by_centroid(node.begin, node.end, best_axis);
+    return node.begin + best_left;
+}
 
-    // Sorts the node's primitives by centroid on `axis` (ties by id, for determinism).
-    void sort_range(const BuildNode& node, int axis, std::vector<uint32_t>& ids) const {
-        std::sort(ids.begin() + node.begin, ids.begin() + node.end, [&](uint32_t a, uint32_t b) {
-            const float ca = centroids_[a][axis], cb = centroids_[b][axis];
-            return ca < cb || (ca == cb && a < b);
-        });
-    }
+// The middle of the centroid bounds on their longest axis; an empty side falls back to halving.
+uint32_t TopDownBuilder::split_midpoint(const BuildNode& node, const RangeBounds& bounds, RangeBounds& left,
+                                        RangeBounds& right) {
+    const Bounds3f cb = bounds.centroids.bounds();
+    const int axis = max_axis(cb.extent());
+    const float middle = 0.5f * (cb.lo[axis] + cb.hi[axis]);
+    auto first = refs_.begin() + node.begin, last = refs_.begin() + node.end;
+    const auto mid = uint32_t(std::partition(first, last, [&](const PrimRef& r) { return r.centroid2(axis) < middle; }) -
+                              refs_.begin());
+    const uint32_t split = mid == node.begin || mid == node.end ? halve(node, bounds) : mid;
+    left = range_bounds(refs_.subspan(node.begin, split - node.begin));
+    right = range_bounds(refs_.subspan(split, node.end - split));
+    return split;
+}
 
-    Split find_sweep(const BuildNode& node) {
-        Split best;
+// Halves the range by count on the widest centroid axis (ties by id): the median split, and
+// the fallback when no strategy separates the centroids or the depth limit is reached.
+uint32_t TopDownBuilder::halve(const BuildNode& node, const RangeBounds& bounds) {
+    const int axis = max_axis(bounds.centroids.bounds().extent());
+    const uint32_t mid = node.begin + (node.end - node.begin) / 2;
+    std::nth_element(refs_.begin() + node.begin, refs_.begin() + mid, refs_.begin() + node.end,
+                     [axis](const PrimRef& a, const PrimRef& b) {
+                         const float ca = a.centroid2(axis), cb = b.centroid2(axis);
+                         return ca < cb || (ca == cb && a.id < b.id);
+                     });
+    return mid;
+}
+
+void collapse_by_sah(NodePool& pool, uint32_t root, const BvhBuildConfig& config) {
+    // Post-order without recursion (raw bottom-up trees can be deep): the cost of a subtree,
+    // area-weighted and unnormalised, is C_T A + C(left) + C(right), or C_I A N as one leaf.
+    std::vector<float> cost(pool.capacity(), 0.0f);
+    std::vector<std::pair<uint32_t, bool>> stack{{root, false}};
+    while (!stack.empty()) {
+        auto [k, children_done] = stack.back();
+        stack.pop_back();
+        BuildNode& node = pool[k];
+        const float area = node.bounds.area();
         const uint32_t n = node.end - node.begin;
-        const float parent_area = node.bounds.area();
-        std::vector<float> right_area(n);
-        for (int axis = 0; axis < 3; ++axis) {
-            sort_range(node, axis, ids_);
-            Bounds3f acc;
-            for (uint32_t i = n - 1; i > 0; --i) {
-                acc.extend(boxes_[ids_[node.begin + i]]);
-                right_area[i] = acc.area();
-            }
-            acc = Bounds3f();
-            for (uint32_t i = 0; i + 1 < n; ++i) {
-                acc.extend(boxes_[ids_[node.begin + i]]);
-                const uint32_t nl = i + 1, nr = n - nl;
-                const float cost = split_cost(acc.area(), nl, right_area[i + 1], nr, parent_area);
-                if (cost < best.cost) best = {axis, cost, nl};
-            }
+        if (node.is_leaf()) {
+            cost[k] = config.cost_intersect * area * float(n);
+            continue;
         }
-        return best;
-    }
-
-    // Moves the left side of the split to the front of the range; returns the boundary.
-    uint32_t partition(const BuildNode& node, const Binning& binning, const Split& split) {
-        auto first = ids_.begin() + node.begin, last = ids_.begin() + node.end;
-        if (config_.split == BvhSplit::SweepSah) {
-            sort_range(node, split.axis, ids_);
-            return node.begin + split.bin;
+        if (!children_done) {
+            stack.push_back({k, true});
+            stack.push_back({node.child[0], false});
+            stack.push_back({node.child[1], false});
+            continue;
         }
-        auto mid = std::partition(first, last, [&](uint32_t p) {
-            return binning.bin(centroids_[p], split.axis) <= split.bin;
-        });
-        return uint32_t(mid - ids_.begin());
-    }
-
-    // Halves the range by count along the widest centroid axis (the fallback when SAH finds
-    // no split, e.g. all centroids coincide, or past the depth limit).
-    uint32_t halve(const BuildNode& node, const Bounds3f& cb) {
-        const int axis = max_axis(cb.extent());
-        const uint32_t mid = node.begin + (node.end - node.begin) / 2;
-        std::nth_element(ids_.begin() + node.begin, ids_.begin() + mid, ids_.begin() + node.end,
-                         [&](uint32_t a, uint32_t b) {
-                             const float ca = centroids_[a][axis], cb2 = centroids_[b][axis];
-                             return ca < cb2 || (ca == cb2 && a < b);
-                         });
-        return mid;
-    }
-
-    uint32_t flatten(uint32_t index, BvhTree& tree) const {
-        const BuildNode& node = nodes_[index];
-        const uint32_t out = uint32_t(tree.nodes.size());
-        tree.nodes.push_back({node.bounds, node.begin, node.end - node.begin});
-        if (node.left != 0) {
-            tree.nodes[out].count = 0;
-            flatten(node.left, tree);
-            const uint32_t second = flatten(node.right, tree);
-            tree.nodes[out].index = second;
+        const float as_split = config.cost_traversal * area + cost[node.child[0]] + cost[node.child[1]];
+        const float as_leaf = config.cost_intersect * area * float(n);
+        if (n <= config.max_leaf && as_leaf <= as_split) {
+            node.child[0] = node.child[1] = 0;
+            cost[k] = as_leaf;
+        } else {
+            cost[k] = as_split;
         }
+    }
+}
+
+namespace {
+
+class Assembler {
+public:
+    explicit Assembler(const BvhBuildConfig& config) : config_(config) {}
+
+    uint32_t emit(const NodePool& pool, uint32_t k, std::span<const PrimRef> refs, uint32_t depth, bool guard) {
+        const BuildNode& node = pool[k];
+        if (guard && depth >= kMaxTreeDepth && !node.is_leaf()) return emit_halved(pool, k, refs, depth);
+        const auto out = uint32_t(tree.nodes.size());
+        tree.nodes.push_back({node.bounds, 0, 0});
+        if (node.is_leaf()) {
+            tree.nodes[out].index = uint32_t(tree.order.size());
+            tree.nodes[out].count = node.end - node.begin;
+            for (uint32_t i = node.begin; i < node.end; ++i) tree.order.push_back(refs[i].id);
+            return out;
+        }
+        emit(pool, node.child[0], refs, depth + 1, guard);
+        const uint32_t second = emit(pool, node.child[1], refs, depth + 1, guard);
+        tree.nodes[out].index = second;
         return out;
     }
 
-    std::span<const Bounds3f> boxes_;
+    BvhTree tree;
+
+private:
+    // Gathers the subtree's references and rebuilds them by count halving, which adds at most
+    // log2 of their count to the depth.
+    uint32_t emit_halved(const NodePool& pool, uint32_t k, std::span<const PrimRef> refs, uint32_t depth) {
+        std::vector<PrimRef> gathered;
+        std::vector<uint32_t> stack{k};
+        while (!stack.empty()) {
+            const BuildNode& node = pool[stack.back()];
+            stack.pop_back();
+            if (node.is_leaf()) {
+                gathered.insert(gathered.end(), refs.begin() + node.begin, refs.begin() + node.end);
+            } else {
+                stack.push_back(node.child[1]);
+                stack.push_back(node.child[0]);
+            }
+        }
+        BvhBuildConfig halving = config_;
+        halving.split = BvhSplit::Median;
+        halving.threads = 1;
+        NodePool sub(2 * gathered.size());
+        const uint32_t root = TopDownBuilder(gathered, halving, sub).build(0, uint32_t(gathered.size()), kSahDepthLimit);
+        return emit(sub, root, gathered, depth, false);
+    }
+
     BvhBuildConfig config_;
-    std::vector<Vec3f> centroids_;
-    std::vector<uint32_t> ids_;
-    std::vector<BuildNode> nodes_;
-    std::atomic<uint32_t> next_node_{1};
 };
 
 }  // namespace
 
-BvhTree build_bvh(std::span<const Bounds3f> prim_bounds, const BvhBuildConfig& config,
-                  MemoryBudget& budget) {
-    const size_t n = prim_bounds.size();
+BvhTree assemble(const NodePool& pool, uint32_t root, std::span<const PrimRef> refs, const BvhBuildConfig& config) {
+    Assembler a(config);
+    a.tree.nodes.reserve(pool.capacity());
+    a.tree.order.reserve(refs.size());
+    a.emit(pool, root, refs, 0, true);
+    return std::move(a.tree);
+}
+
+}  // namespace bvh_detail
+
+using namespace bvh_detail;
+
+namespace {
+
+/// Whether the union of `cover` contains box b (closed boxes). Cuts b along any face of a
+/// cover box that passes through b's interior and checks both parts; once no face cuts it,
+/// every cover box either contains b or meets it only on its boundary.
+bool covered(const Bounds3f& b, std::span<const Bounds3f> cover) {
+    for (const Bounds3f& c : cover)
+        for (int a = 0; a < 3; ++a)
+            for (float plane : {c.lo[a], c.hi[a]})
+                if (plane > b.lo[a] && plane < b.hi[a]) {
+                    Bounds3f lower = b, upper = b;
+                    lower.hi[a] = plane;
+                    upper.lo[a] = plane;
+                    return covered(lower, cover) && covered(upper, cover);
+                }
+    return std::any_of(cover.begin(), cover.end(), [&](const Bounds3f& c) { return c.contains(b); });
+}
+
+}  // namespace
+
+std::vector<uint32_t> deepest_groups(std::span<const Group> groups, uint32_t num_triangles, uint32_t num_primitives) {
+    // Pre-order stores every group after its parent, so the last group to claim a primitive is
+    // the deepest one owning it.
+    std::vector<uint32_t> owner(num_primitives, 0);
+    for (size_t g = 0; g < groups.size(); ++g) {
+        const Group& grp = groups[g];
+        for (uint32_t t = grp.tri_begin; t < grp.tri_end; ++t) owner[t] = uint32_t(g);
+        for (uint32_t s = grp.sphere_begin; s < grp.sphere_end; ++s) owner[num_triangles + s] = uint32_t(g);
+    }
+    return owner;
+}
+
+uint32_t bvh_tree_depth(const BvhTree& tree) {
+    if (tree.nodes.empty()) return 0;
+    uint32_t deepest = 0;
+    std::vector<std::pair<uint32_t, uint32_t>> stack{{0, 0}};
+    while (!stack.empty()) {
+        const auto [k, depth] = stack.back();
+        stack.pop_back();
+        deepest = std::max(deepest, depth);
+        const BvhNode& node = tree.nodes[k];
+        if (node.is_leaf()) continue;
+        stack.push_back({k + 1, depth + 1});
+        stack.push_back({node.index, depth + 1});
+    }
+    return deepest;
+}
+
+std::string validate_bvh_tree(const BvhTree& tree, std::span<const Bounds3f> boxes, bool duplicates) {
+    if (tree.nodes.empty()) return boxes.empty() && tree.order.empty() ? "" : "no nodes for a non-empty input";
+    // Pre-order walk: visiting node k must be the k-th visit, which checks the depth-first
+    // layout, that every node is reachable and that no node is shared.
+    struct Item {
+        uint32_t node;
+        Bounds3f parent;
+    };
+    const float inf = kInfinity;
+    std::vector<Item> stack{{0, Bounds3f(Vec3f(-inf), Vec3f(inf))}};
+    uint32_t visited = 0, next_slot = 0;
+    std::vector<uint32_t> leaf_of_slot(tree.order.size());
+    while (!stack.empty()) {
+        const Item it = stack.back();
+        stack.pop_back();
+        if (it.node != visited++) return "node " + std::to_string(it.node) + " is not in depth-first order";
+        const BvhNode& node = tree.nodes[it.node];
+        if (node.bounds.empty()) return "node " + std::to_string(it.node) + " has an empty box";
+        if (!it.parent.contains(node.bounds)) return "node " + std::to_string(it.node) + " pokes out of its parent";
+        if (node.is_leaf()) {
+            if (node.index != next_slot || size_t(node.index) + node.count > tree.order.size())
+                return "leaf " + std::to_string(it.node) + " does not own the next range of the order";
+            for (uint32_t i = node.index; i < node.index + node.count; ++i) leaf_of_slot[i] = it.node;
+            next_slot += node.count;
+            continue;
+        }
+        if (node.index <= it.node + 1 || node.index >= tree.nodes.size())
+            return "interior node " + std::to_string(it.node) + " has a bad second child";
+        stack.push_back({node.index, node.bounds});
+        stack.push_back({it.node + 1, node.bounds});
+    }
+    if (visited != tree.nodes.size()) return "unreachable nodes";
+    if (next_slot != tree.order.size()) return "order slots outside every leaf";
+
+    // Every primitive's box is covered by the boxes of the leaves holding it.
+    std::vector<uint32_t> first(boxes.size() + 1, 0);
+    for (uint32_t p : tree.order) {
+        if (p >= boxes.size()) return "primitive id " + std::to_string(p) + " out of range";
+        ++first[p + 1];
+    }
+    for (size_t p = 0; p < boxes.size(); ++p) {
+        const uint32_t refs = first[p + 1];
+        if (refs == 0 || (refs > 1 && !duplicates))
+            return "primitive " + std::to_string(p) + " is referenced " + std::to_string(refs) + " times";
+        first[p + 1] += first[p];
+    }
+    std::vector<Bounds3f> leaf_boxes(tree.order.size());
+    std::vector<uint32_t> fill(first.begin(), first.end() - 1);
+    for (size_t i = 0; i < tree.order.size(); ++i) leaf_boxes[fill[tree.order[i]]++] = tree.nodes[leaf_of_slot[i]].bounds;
+    for (size_t p = 0; p < boxes.size(); ++p)
+        if (!covered(boxes[p], std::span(leaf_boxes).subspan(first[p], first[p + 1] - first[p])))
+            return "primitive " + std::to_string(p) + " is not covered by the leaves that hold it";
+    return "";
+}
+
+BvhTree build_bvh(const BvhBuildInput& input, const BvhBuildConfig& config, MemoryBudget& budget) {
+    const size_t n = input.boxes.size();
     if (n == 0) return {};
-    const size_t max_nodes = 2 * n - 1;
+    // References, build nodes and the output tree; sbvh may duplicate references up to its cap.
+    const size_t refs = config.split == BvhSplit::Sbvh ? 2 * n : n;
     ScopedCharge scratch(budget,
-                         n * (sizeof(Vec3f) + sizeof(uint32_t)) + max_nodes * (sizeof(BuildNode) + sizeof(BvhNode)),
+                         refs * (2 * sizeof(PrimRef) + sizeof(uint32_t)) +
+                             2 * refs * (sizeof(BuildNode) + sizeof(BvhNode) + sizeof(float)),
                          "BVH build");
-    return Builder(prim_bounds, config).run();
+    tbb::task_arena arena(std::max(1, config.threads));
+    return arena.execute([&]() -> BvhTree {
+        switch (config.split) {
+            case BvhSplit::Hierarchy: return build_hierarchy(input, config);
+            case BvhSplit::Lbvh: return build_lbvh(input, config);
+            case BvhSplit::Sbvh: return build_sbvh(input, config);
+            case BvhSplit::Incremental: return build_incremental(input, config);
+            default: break;
+        }
+        std::vector<PrimRef> prim_refs = make_prim_refs(input.boxes);
+        NodePool pool(2 * n - 1);
+        const uint32_t root = TopDownBuilder(prim_refs, config, pool).build(0, uint32_t(n), 0);
+        return assemble(pool, root, prim_refs, config);
+    });
 }
 
 }  // namespace rb

@@ -1,6 +1,7 @@
 #include "registry.h"
 
 #include "brute.h"
+#include "bv.h"
 #include "bvh.h"
 #include "cgal_aabb.h"
 #include "embree_ref.h"
@@ -20,8 +21,12 @@ const std::vector<AcceleratorInfo>& accelerator_registry() {
     static const std::vector<AcceleratorInfo> table = {
         {"brute", "every ray against every primitive; the oracle", "-", {},
          [](const Params&) { return std::make_unique<BruteForce>(); }},
-        {"bvh", "binary BVH, SAH builders, ordered stack traversal",
-         "Wald 2007 (binned SAH); MacDonald & Booth 1990 (SAH); Ize 2013 (robust traversal)",
+        {"bv", "one bounding volume per object (sphere, box, k-DOP, oriented box, hull), no hierarchy",
+         "Weghorst, Hooper, Greenberg 1984; Kay & Kajiya 1986 (slabs); Welzl 1991, Ritter 1990 (spheres)",
+         BoundingVolumes::schema(), factory<BoundingVolumes>()},
+        {"bvh", "binary BVH: eight builders, box or sphere nodes, three child orders; stack traversal",
+         "Wald 2007 (binned SAH); MacDonald & Booth 1990 (SAH); Goldsmith & Salmon 1987; Karras 2012 (LBVH); "
+         "Stich et al. 2009 (SBVH); Ize 2013 (robust traversal)",
          Bvh::schema(), factory<Bvh>()},
         {"embree", "Embree 3 reference, rtcIntersect1 / rtcOccluded1",
          "Wald et al., Embree, ACM TOG 2014", EmbreeAccel::schema(), factory<EmbreeAccel>()},

@@ -6,6 +6,6 @@ target_link_libraries(bench_micro PRIVATE rb_harness benchmark::benchmark)
 
 foreach(variant counters counters_stripped)
   add_executable(bench_${variant} counters.cpp ${RB_BVH_SOURCES})
-  target_link_libraries(bench_${variant} PRIVATE rb_rays rb_scenes benchmark::benchmark)
+  target_link_libraries(bench_${variant} PRIVATE rb_rays rb_scenes rb_cgal benchmark::benchmark)
 endforeach()
 target_compile_definitions(bench_counters_stripped PRIVATE RB_STRIP_COUNTERS)

@@ -16,6 +16,7 @@ rb_require(CLI11 libcli11-dev)
 # CGAL ships its own FindOpenMesh.cmake, which fails; OpenMesh must be found in CONFIG mode.
 rb_require(OpenMesh libopenmesh-dev CONFIG)
 rb_require(CGAL libcgal-dev)
+rb_require(Eigen3 libeigen3-dev)  # for CGAL's oriented bounding boxes
 if(RB_BUILD_TESTS)
   rb_require(GTest libgtest-dev)
 endif()

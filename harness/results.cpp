@@ -38,7 +38,7 @@ std::string line(const ResultRow& r) {
         field(r.scene_params), r.scene_hash, field(r.workload_params), r.query, std::to_string(r.seed),
         opt(r.cells_visited), opt(r.mailbox_skips), std::to_string(r.check_rays),
         opt(r.embree_disagreements), opt(r.nodes), opt(r.leaves), opt(r.max_depth), opt(r.sah_cost),
-        field(r.structure), field(r.message)};
+        field(r.structure), field(r.message), opt(r.leaf_misses)};
     std::string out;
     for (size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
     return out + "\n";
@@ -50,7 +50,7 @@ std::string results_header() {
     return "scene,primitives,accel,params,workload,rays,threads,rep,build_ms,memory_bytes,trace_ms,"
            "mrays_per_s,hits,node_visits,leaf_visits,prim_tests,mismatches,checksum,status,"
            "scene_params,scene_hash,workload_params,query,seed,cells_visited,mailbox_skips,"
-           "check_rays,embree_disagreements,nodes,leaves,max_depth,sah_cost,structure,message\n";
+           "check_rays,embree_disagreements,nodes,leaves,max_depth,sah_cost,structure,message,leaf_misses\n";
 }
 
 ResultsWriter::ResultsWriter(const std::string& dir)

@@ -32,6 +32,7 @@ struct ResultRow {
     std::optional<double> nodes, leaves, max_depth, sah_cost;
     std::string structure;  ///< every structure statistic as key=value;key=value
     std::string message;
+    std::optional<uint64_t> leaf_misses;
 };
 
 /// The header line, in column order.

@@ -240,6 +240,7 @@ std::vector<ResultRow> Runner::finish(Job& job, const Reference& ref) {
         base.prim_tests = c.prim_tests;
         base.cells_visited = c.cells_visited;
         base.mailbox_skips = c.mailbox_skips;
+        base.leaf_misses = c.leaf_misses;
         if (counted.checksum() != answers.checksum()) {
             base.status = "error";
             base.message = "the counted pass returned different hits from the timed passes";

@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 packages=(
   build-essential cmake ninja-build git pkg-config
   libembree-dev libcgal-dev libopenmesh-dev libtbb-dev
-  libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libstb-dev
+  libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libstb-dev libeigen3-dev
   python3 python3-venv
 )
 missing=()

@@ -160,14 +160,17 @@ TEST(BvhBuild, DeterministicForAnyThreadCount) {
     const Scene scene = load_scene("teapot-stadium:teapot_tris=2000,stadium_tris=20000").scene;
     std::vector<Bounds3f> boxes;
     for (uint32_t p = 0; p < scene.num_primitives(); ++p) boxes.push_back(scene.prim_bounds(p));
-    for (BvhSplit split : {BvhSplit::BinnedSah, BvhSplit::SweepSah}) {
+    const BvhBuildInput input{boxes, scene.groups, scene.num_triangles()};
+    for (BvhSplit split : {BvhSplit::Midpoint, BvhSplit::Median, BvhSplit::SweepSah, BvhSplit::BinnedSah,
+                           BvhSplit::Hierarchy, BvhSplit::Lbvh, BvhSplit::Sbvh, BvhSplit::Incremental}) {
         MemoryBudget budget;
         BvhBuildConfig one, two;
         one.split = two.split = split;
         two.threads = 2;
-        const BvhTree a = build_bvh(boxes, one, budget), b = build_bvh(boxes, two, budget);
-        ASSERT_EQ(a.order, b.order);
-        ASSERT_EQ(a.nodes.size(), b.nodes.size());
+        const BvhTree a = build_bvh(input, one, budget), b = build_bvh(input, two, budget);
+        EXPECT_EQ(validate_bvh_tree(a, boxes, split == BvhSplit::Sbvh), "") << int(split);
+        ASSERT_EQ(a.order, b.order) << int(split);
+        ASSERT_EQ(a.nodes.size(), b.nodes.size()) << int(split);
         for (size_t i = 0; i < a.nodes.size(); ++i) {
             EXPECT_EQ(a.nodes[i].index, b.nodes[i].index);
             EXPECT_EQ(a.nodes[i].count, b.nodes[i].count);

@@ -24,6 +24,9 @@ struct TraversalCounters {
     uint64_t prim_tests = 0;     ///< ray-primitive intersection tests
     uint64_t cells_visited = 0;  ///< grid cells stepped through (spatial subdivisions)
     uint64_t mailbox_skips = 0;  ///< primitive tests avoided by mailboxing
+    /// Leaf visits (for per-object bounding volumes: volumes hit) whose primitive tests found no
+    /// hit closer than the best so far: with leaf_visits, how tight the volumes are.
+    uint64_t leaf_misses = 0;
 
     TraversalCounters& operator+=(const TraversalCounters& o) {
         node_visits += o.node_visits;
@@ -31,6 +34,7 @@ struct TraversalCounters {
         prim_tests += o.prim_tests;
         cells_visited += o.cells_visited;
         mailbox_skips += o.mailbox_skips;
+        leaf_misses += o.leaf_misses;
         return *this;
     }
     bool operator==(const TraversalCounters&) const = default;

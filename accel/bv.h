@@ -1,0 +1,69 @@
+// Per-object bounding volumes, the lecture's first acceleration idea: every object of the scene
+// (a leaf of its group hierarchy, or the primitives a group owns directly) gets one bounding
+// volume, and a ray tests an object's primitives only if it hits the volume. No hierarchy: the
+// trade-off measured is Weghorst, Hooper, Greenberg's ("Improved computational methods for ray
+// tracing", ACM TOG 3(1), 1984): cost = b B + i I, with b volume tests of cost B and i rays
+// passing them to object tests of cost I; a tighter volume lowers i and usually raises B.
+//
+// Kinds (bounding_volumes.h): sphere (Welzl's smallest, or Ritter's), aabb, kdop (Kay & Kajiya's
+// slabs, 7 normals or 13), obb (CGAL's oriented box), hull (CGAL's convex hull as half-spaces).
+//
+// Counters: node_visits = volume tests, leaf_visits = volumes hit (objects whose primitives were
+// tested), leaf_misses = volumes hit whose object then yielded no hit (closer than the best so
+// far, for closest-hit queries); tightness = leaf_misses / leaf_visits.
+#pragma once
+
+#include <vector>
+
+#include "bounding_volumes.h"
+#include "core/accelerator.h"
+#include "core/params.h"
+
+namespace rb {
+
+class BoundingVolumes final : public BatchTraversal<BoundingVolumes> {
+public:
+    enum class Kind { Sphere, Aabb, Kdop, Obb, Hull };
+
+    static ParamSchema schema();
+    explicit BoundingVolumes(const Params& params);
+
+    uint32_t capabilities() const override {
+        return kClosestHit | kAnyHit | kSpheres | kMotion | kCounters | kSharedTests;
+    }
+    void build(const BuildContext& ctx) override;
+    size_t memory_bytes() const override;
+    StructureStats structure_stats() const override;
+    /// Every primitive in exactly one object, and each object's volume enclosing the corners of
+    /// its primitives' boxes.
+    std::string validate() const override;
+
+    template <class S> void closest(const PreparedRay& ray, Hit& hit, S& stats) const;
+    template <class S> bool any(const PreparedRay& ray, S& stats) const;
+
+private:
+    struct Object {
+        uint32_t first = 0, count = 0;  ///< range of prims_
+        Bounds3f box;                   ///< of its primitives: the aabb kind, and part of kdop and hull
+        BoundingSphere sphere;          ///< the sphere kind, else around the box (for the margin)
+        uint32_t extra = 0;             ///< kdop: first slab; hull: first plane; obb: its box
+        uint32_t extra_count = 0;       ///< hull: planes
+    };
+    template <Kind K, bool AnyHit, class S> bool traverse(const PreparedRay& ray, Hit& hit, S& stats) const;
+    template <Kind K> bool hit_volume(const Object& o, const PreparedRay& r, const VolumeRay& vr, float best) const;
+    bool inside(const Object& o, const Vec3f& p) const;
+
+    Kind kind_ = Kind::Aabb;
+    bool ritter_ = false;  ///< sphere: Ritter's approximation instead of the smallest sphere
+    int slabs_ = 7;        ///< kdop: slab normals, the three axes included
+    const Scene* scene_ = nullptr;
+    std::vector<Object> objects_;
+    std::vector<uint32_t> prims_;  ///< primitive ids, object by object
+    std::vector<float> slab_extents_;  ///< kdop: (min, max) per non-axis direction per object
+    std::vector<OrientedBox> boxes_;   ///< obb
+    std::vector<Plane> planes_;        ///< hull
+};
+
+extern template class BatchTraversal<BoundingVolumes>;
+
+}  // namespace rb
