@@ -160,4 +160,35 @@ inline bool clip_oriented_box(const VolumeRay& r, const OrientedBox& b, double r
     return true;
 }
 
+/// Narrows [t0, t1] to the box's slab interval exactly as slab_distances computes it: the
+/// axis-aligned part of a k-DOP or hull needs no inflation.
+inline bool clip_box(const Bounds3f& box, const PreparedRay& r, double& t0, double& t1) {
+    float near, far;
+    slab_distances(box, r, near, far);
+    t0 = std::max(t0, double(near));
+    t1 = std::min(t1, double(far));
+    return t0 <= t1;
+}
+
+/// A k-DOP: the box's slabs, then the inflated slabs extents[2j] <= dot(dirs[j], p) <=
+/// extents[2j + 1]; `around` encloses the volume and sets the inflation.
+inline bool clip_kdop(const PreparedRay& r, const VolumeRay& vr, const Bounds3f& box, const BoundingSphere& around,
+                      std::span<const Vec3f> dirs, const float* extents, double& t0, double& t1) {
+    if (!clip_box(box, r, t0, t1)) return false;
+    const double m = vr.margin(around.center, around.radius);
+    for (size_t j = 0; j < dirs.size(); ++j)
+        if (!vr.clip_slab(dirs[j], extents[2 * j], extents[2 * j + 1], m, t0, t1)) return false;
+    return true;
+}
+
+/// A convex hull: the box's slabs, then the inflated half-spaces.
+inline bool clip_hull(const PreparedRay& r, const VolumeRay& vr, const Bounds3f& box, const BoundingSphere& around,
+                      std::span<const Plane> planes, double& t0, double& t1) {
+    if (!clip_box(box, r, t0, t1)) return false;
+    const double m = vr.margin(around.center, around.radius);
+    for (const Plane& h : planes)
+        if (!vr.clip_slab(h.normal, -kInfinity, h.offset, m, t0, t1)) return false;
+    return true;
+}
+
 }  // namespace rb

@@ -186,24 +186,10 @@ bool BoundingVolumes::hit_volume(const Object& o, const PreparedRay& r, const Vo
         double t0 = r.tmin, t1 = cull;
         if constexpr (K == Kind::Obb) {
             return clip_oriented_box(vr, boxes_[o.extra], length(boxes_[o.extra].half), t0, t1);
+        } else if constexpr (K == Kind::Kdop) {
+            return clip_kdop(r, vr, o.box, o.sphere, kdop_directions(slabs_), &slab_extents_[o.extra], t0, t1);
         } else {
-            // The axis slabs exactly as the primitive boxes' (no margin needed), the others inflated.
-            float near, far;
-            slab_distances(o.box, r, near, far);
-            t0 = std::max(t0, double(near));
-            t1 = std::min(t1, double(far));
-            if (!(t0 <= t1)) return false;
-            const double m = vr.margin(o.sphere.center, o.sphere.radius);
-            if constexpr (K == Kind::Kdop) {
-                const std::span<const Vec3f> dirs = kdop_directions(slabs_);
-                for (size_t j = 0; j < dirs.size(); ++j)
-                    if (!vr.clip_slab(dirs[j], slab_extents_[o.extra + 2 * j], slab_extents_[o.extra + 2 * j + 1], m, t0, t1))
-                        return false;
-            } else {
-                for (uint32_t k = o.extra; k < o.extra + o.extra_count; ++k)
-                    if (!vr.clip_slab(planes_[k].normal, -kInfinity, planes_[k].offset, m, t0, t1)) return false;
-            }
-            return true;
+            return clip_hull(r, vr, o.box, o.sphere, std::span(planes_).subspan(o.extra, o.extra_count), t0, t1);
         }
     }
 }

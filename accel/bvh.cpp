@@ -49,8 +49,9 @@ void set_child(Bvh::SphereNode& node, int c, const BoundingSphere& s, uint32_t f
 
 /// Writes a built tree into traversal nodes of either kind, depth-first, so that a node's
 /// first subtree tends to sit next to it in memory. `volume(t)` is tree node t's volume.
-template <class NodeT, class Volume>
-uint32_t emit_nodes(const BvhTree& tree, std::vector<NodeT>& out, Volume&& volume) {
+template <class Nodes, class Volume>
+uint32_t emit_nodes(const BvhTree& tree, Nodes& out, Volume&& volume) {
+    using NodeT = typename Nodes::value_type;
     struct Emitted {
         uint32_t first, count, depth;
     };
@@ -76,8 +77,9 @@ uint32_t emit_nodes(const BvhTree& tree, std::vector<NodeT>& out, Volume&& volum
 }
 
 /// The inverse of emit_nodes, with each child's volume replaced by `box(node, c)`.
-template <class NodeT, class Box>
-BvhTree tree_of(const std::vector<NodeT>& nodes, Box&& box) {
+template <class Nodes, class Box>
+BvhTree tree_of(const Nodes& nodes, Box&& box) {
+    using NodeT = typename Nodes::value_type;
     BvhTree tree;
     auto emit = [&](auto&& self, const NodeT& node, int c) -> uint32_t {
         const auto out = uint32_t(tree.nodes.size());
@@ -103,7 +105,7 @@ ParamSchema Bvh::schema() {
          "splits (Stich et al. 2009), Goldsmith-Salmon insertion (1987)",
          {"binned-sah", "sah", "midpoint", "median", "hierarchy", "lbvh", "sbvh", "incremental"}},
         {"leaf", ParamType::Int, "4", "largest leaf; larger nodes are always split", {}, 1, 255},
-        {"bins", ParamType::Int, "16", "bins per axis of the binned SAH (also sbvh's, and below hierarchy's objects)",
+        {"bins", ParamType::Int, "32", "bins per axis of the binned SAH (also sbvh's, and below hierarchy's objects)",
          {}, 2, 256},
         {"ct", ParamType::Float, "1", "SAH cost of a traversal step", {}, 1e-6, 1e6},
         {"ci", ParamType::Float, "1", "SAH cost of a primitive test", {}, 1e-6, 1e6},
@@ -154,7 +156,7 @@ void Bvh::build(const BuildContext& ctx) {
         max_depth_ = emit_nodes(tree, nodes_, [&](uint32_t t) { return tree.nodes[t].bounds; });
     else
         flatten_spheres(tree);
-    order_ = tree.order;
+    order_.assign(tree.order.begin(), tree.order.end());
 
     copied_verts_ = !scene_->has_motion();
     verts_.clear();
@@ -237,11 +239,12 @@ std::string Bvh::validate() const {
     // Sphere nodes are checked for topology and references with unbounded boxes, then for
     // their own containment below.
     const float inf = kInfinity;
-    const BvhTree tree = bounds_ == BvhBounds::Aabb
-                             ? tree_of(nodes_, [](const Node& n, int c) { return n.bounds(c); })
-                             : tree_of(sphere_nodes_, [&](const SphereNode& n, int c) {
-                                   return n.radius[c] >= 0.0f ? Bounds3f(Vec3f(-inf), Vec3f(inf)) : Bounds3f();
-                               });
+    BvhTree tree = bounds_ == BvhBounds::Aabb
+                       ? tree_of(nodes_, [](const Node& n, int c) { return n.bounds(c); })
+                       : tree_of(sphere_nodes_, [&](const SphereNode& n, int c) {
+                             return n.radius[c] >= 0.0f ? Bounds3f(Vec3f(-inf), Vec3f(inf)) : Bounds3f();
+                         });
+    tree.order.assign(order_.begin(), order_.end());
     if (std::string e = validate_bvh_tree(tree, boxes, config_.split == BvhSplit::Sbvh); !e.empty()) return e;
     if (bvh_tree_depth(tree) >= kStackSize) return "deeper than the traversal stack";
     return bounds_ == BvhBounds::Sphere ? validate_spheres() : "";
@@ -366,27 +369,30 @@ struct SphereTester {
 }  // namespace
 
 template <>
-const std::vector<Bvh::Node>& Bvh::nodes<Bvh::Node>() const {
-    return nodes_;
+const Bvh::Node* Bvh::nodes<Bvh::Node>() const {
+    return nodes_.data();
 }
 template <>
-const std::vector<Bvh::SphereNode>& Bvh::nodes<Bvh::SphereNode>() const {
-    return sphere_nodes_;
-}
-
-template <class NodeT>
-void Bvh::prefetch_child(const NodeT& node, int c) const {
-    const void* p = node.count[c] == 0 ? static_cast<const void*>(nodes<NodeT>().data() + node.first[c])
-                    : copied_verts_     ? static_cast<const void*>(verts_.data() + node.first[c])
-                                        : static_cast<const void*>(order_.data() + node.first[c]);
-    _mm_prefetch(static_cast<const char*>(p), _MM_HINT_T0);
+const Bvh::SphereNode* Bvh::nodes<Bvh::SphereNode>() const {
+    return sphere_nodes_.data();
 }
 
 template <class NodeT, BvhOrder O, bool AnyHit, bool ZeroDir, class S>
-void Bvh::traverse(const PreparedRay& r, Hit& hit, bool& found, S& stats) const {
+[[gnu::flatten]] void Bvh::traverse(const PreparedRay& r, Hit& hit, bool& found, S& stats) const {
     using Tester = std::conditional_t<std::is_same_v<NodeT, Node>, BoxTester, SphereTester>;
     const Tester tester(r);
-    const NodeT* const nodes = this->nodes<NodeT>().data();
+    const NodeT* const nodes = this->nodes<NodeT>();
+    const uint32_t* const order = order_.data();
+    const TriangleVerts* const verts = copied_verts_ ? verts_.data() : nullptr;
+    const uint32_t triangles = scene_->num_triangles();
+    // What a child's first cache line is: its node, or its leaf's first vertices (or ids).
+    const char* const leaf_base = verts ? reinterpret_cast<const char*>(verts) : reinterpret_cast<const char*>(order);
+    const size_t leaf_stride = verts ? sizeof(TriangleVerts) : sizeof(uint32_t);
+    auto prefetch = [&](const NodeT& node, int c) {
+        const char* inner = reinterpret_cast<const char*>(nodes + node.first[c]);
+        const char* leaf = leaf_base + node.first[c] * leaf_stride;
+        _mm_prefetch(node.count[c] == 0 ? inner : leaf, _MM_HINT_T0);
+    };
     // Box distances carry a few ulps of rounding, so boxes are culled against the best distance
     // widened by the same factor as the far planes: a primitive exactly at the best distance
     // (which may still win the tie on primitive id) or exactly at the ray's tmax is never lost.
@@ -403,8 +409,8 @@ void Bvh::traverse(const PreparedRay& r, Hit& hit, bool& found, S& stats) const 
             // Start fetching both children while this node's volumes are tested: the next
             // node's address is known only after the test, and waiting for its line from L2 or
             // L3 would otherwise sit on the critical path of every step.
-            prefetch_child(node, 0);
-            prefetch_child(node, 1);
+            prefetch(node, 0);
+            prefetch(node, 1);
             float e0, e1;
             const int mask = tester.template test<ZeroDir>(node, cull, e0, e1);
             if (mask == 3) {
@@ -432,10 +438,10 @@ void Bvh::traverse(const PreparedRay& r, Hit& hit, bool& found, S& stats) const 
             RB_COUNT(stats, prim_tests, current.count);
             bool closer_here = false;
             for (uint32_t i = current.first; i < current.first + current.count; ++i) {
-                const uint32_t prim = order_[i];
+                const uint32_t prim = order[i];
                 float t, u, v;
-                const bool h = copied_verts_ && prim < scene_->num_triangles()
-                                   ? intersect_triangle(r, verts_[i].p0, verts_[i].p1, verts_[i].p2, tmax, t, u, v)
+                const bool h = verts && prim < triangles
+                                   ? intersect_triangle(r, verts[i].p0, verts[i].p1, verts[i].p2, tmax, t, u, v)
                                    : scene_->intersect(prim, r, tmax, t, u, v);
                 if (!h) continue;
                 found = true;

@@ -138,9 +138,11 @@ BinnedSplit find_binned_split(std::span<const PrimRef> refs, const RangeBounds& 
     BinnedSplit best;
     best.origin = binning.origin;
     best.scale = binning.scale;
-    const float parent_area = bounds.box.area();
-    Box4 right_box[kMaxBins];
+    // Candidates are compared by A_L N_L + A_R N_R (half areas); only the best is normalised.
+    __m128 right_lo[kMaxBins], right_hi[kMaxBins];  // only [1, k) are written and read
+    float right_weight[kMaxBins];
     uint32_t right_count[kMaxBins];
+    float best_weight = kInfinity;
     for (int axis = 0; axis < 3; ++axis) {
         if (!binning.splittable(axis)) continue;
         Box4 acc;
@@ -148,26 +150,29 @@ BinnedSplit find_binned_split(std::span<const PrimRef> refs, const RangeBounds& 
         for (uint32_t b = k - 1; b > 0; --b) {
             acc.extend(bins.lo[axis][b], bins.hi[axis][b]);
             count += bins.count[axis][b];
-            right_box[b] = acc;
+            right_lo[b] = acc.lo;
+            right_hi[b] = acc.hi;
             right_count[b] = count;
+            right_weight[b] = _mm_cvtss_f32(acc.half_area()) * float(count);
         }
         acc = Box4();
         count = 0;
         for (uint32_t b = 0; b + 1 < k; ++b) {
             acc.extend(bins.lo[axis][b], bins.hi[axis][b]);
             count += bins.count[axis][b];
-            const uint32_t nr = right_count[b + 1];
-            if (count == 0 || nr == 0) continue;
-            const float cost = split_cost(config, acc.area(), count, right_box[b + 1].area(), nr, parent_area);
-            if (cost < best.cost) {
+            if (count == 0 || right_count[b + 1] == 0) continue;
+            const float weight = _mm_cvtss_f32(acc.half_area()) * float(count) + right_weight[b + 1];
+            if (weight < best_weight) {
+                best_weight = weight;
                 best.axis = axis;
                 best.bin = b;
-                best.cost = cost;
                 best.left_box = acc.bounds();
-                best.right_box = right_box[b + 1].bounds();
+                best.right_box = Box4{right_lo[b + 1], right_hi[b + 1]}.bounds();
             }
         }
     }
+    if (best.axis >= 0)
+        best.cost = config.cost_traversal + config.cost_intersect * best_weight / _mm_cvtss_f32(bounds.box.half_area());
     return best;
 }
 

@@ -34,9 +34,11 @@ struct BvhBuildConfig {
     /// Largest leaf (default 4). SAH builders make smaller leaves where splitting is cheaper;
     /// midpoint and median split every node above it. Larger leaves: fewer nodes, more tests.
     uint32_t max_leaf = 4;
-    /// Bins per axis of the binned SAH (default 16; also sbvh's object and spatial bins and the
-    /// SAH below the hierarchy's objects). More bins approach the full sweep at more build cost.
-    uint32_t bins = 16;
+    /// Bins per axis of the binned SAH (default 32; also sbvh's object and spatial bins and the
+    /// SAH below the hierarchy's objects). More bins approach the full sweep at more build cost;
+    /// on teapot-stadium 32 bins visit 9% fewer nodes per diffuse ray than 16 for the same
+    /// build time (binning, not the per-node sweep over bins, dominates it).
+    uint32_t bins = 32;
     /// SAH cost of a traversal step and of a primitive test (defaults 1 and 1). Their ratio
     /// sets how readily the SAH builders split instead of making a leaf.
     float cost_traversal = 1.0f;

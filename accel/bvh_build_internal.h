@@ -40,12 +40,14 @@ struct Box4 {
         _mm_store_ps(h, hi);
         return {{l[0], l[1], l[2]}, {h[0], h[1], h[2]}};
     }
-    /// Surface area, 0 for an empty box.
-    float area() const {
-        alignas(16) float e[4];
-        _mm_store_ps(e, _mm_max_ps(_mm_sub_ps(hi, lo), _mm_setzero_ps()));
-        return 2.0f * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0]);
+    /// Half the surface area (0 for an empty box) in lane 0, without leaving the registers:
+    /// binned SAH evaluates a few dozen of these per node.
+    __m128 half_area() const {
+        const __m128 e = _mm_max_ps(_mm_sub_ps(hi, lo), _mm_setzero_ps());
+        const __m128 p = _mm_mul_ps(e, _mm_shuffle_ps(e, e, _MM_SHUFFLE(3, 0, 2, 1)));  // xy, yz, zx
+        return _mm_add_ss(_mm_add_ss(p, _mm_movehdup_ps(p)), _mm_movehl_ps(p, p));
     }
+    float area() const { return 2.0f * _mm_cvtss_f32(half_area()); }
 };
 
 /// A primitive's box and id (for sbvh, a part of the box). The layout lets one unaligned load

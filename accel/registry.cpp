@@ -21,9 +21,6 @@ const std::vector<AcceleratorInfo>& accelerator_registry() {
     static const std::vector<AcceleratorInfo> table = {
         {"brute", "every ray against every primitive; the oracle", "-", {},
          [](const Params&) { return std::make_unique<BruteForce>(); }},
-        {"bv", "one bounding volume per object (sphere, box, k-DOP, oriented box, hull), no hierarchy",
-         "Weghorst, Hooper, Greenberg 1984; Kay & Kajiya 1986 (slabs); Welzl 1991, Ritter 1990 (spheres)",
-         BoundingVolumes::schema(), factory<BoundingVolumes>()},
         {"bvh", "binary BVH: eight builders, box or sphere nodes, three child orders; stack traversal",
          "Wald 2007 (binned SAH); MacDonald & Booth 1990 (SAH); Goldsmith & Salmon 1987; Karras 2012 (LBVH); "
          "Stich et al. 2009 (SBVH); Ize 2013 (robust traversal)",
@@ -33,6 +30,9 @@ const std::vector<AcceleratorInfo>& accelerator_registry() {
         {"cgal-aabb", "CGAL AABB_tree reference (triangles, static scenes)",
          "Alliez, Tayeb, Wormser, CGAL 3D Fast Intersection and Distance Computation",
          CgalAabbTree::schema(), factory<CgalAabbTree>()},
+        {"bv", "one bounding volume per object (sphere, box, k-DOP, oriented box, hull), no hierarchy",
+         "Weghorst, Hooper, Greenberg 1984; Kay & Kajiya 1986 (slabs); Welzl 1991, Ritter 1990 (spheres)",
+         BoundingVolumes::schema(), factory<BoundingVolumes>()},
     };
     return table;
 }

@@ -70,7 +70,13 @@ const std::vector<std::string> kScenes = {
 std::vector<std::string> accelerator_specs() {
     std::vector<std::string> specs;
     for (const AcceleratorInfo& info : accelerator_registry()) specs.push_back(info.name);
-    for (const char* variant : {"bvh:split=sah", "bvh:leaf=1", "bvh:leaf=16,bins=4"}) specs.push_back(variant);
+    // Each builder, node bounds and child order once; test_bvh_family.cpp crosses them all and
+    // checks every bounding-volume kind.
+    for (const char* variant :
+         {"bvh:split=sah", "bvh:leaf=1", "bvh:leaf=16,bins=4", "bvh:split=midpoint", "bvh:split=median",
+          "bvh:split=hierarchy", "bvh:split=lbvh", "bvh:split=sbvh,alpha=0", "bvh:split=incremental",
+          "bvh:bounds=sphere", "bvh:order=unordered"})
+        specs.push_back(variant);
     return specs;
 }
 
