@@ -14,6 +14,7 @@ set(RB_BVH_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/bvh_build_lbvh.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/bvh_build_sbvh.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/bvh_build_incremental.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/bvh_build_embree.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/bounding_volumes.cpp
     CACHE INTERNAL "BVH sources")
 

@@ -28,6 +28,7 @@ BvhSplit parse_split(const std::string& s) {
     if (s == "lbvh") return BvhSplit::Lbvh;
     if (s == "sbvh") return BvhSplit::Sbvh;
     if (s == "incremental") return BvhSplit::Incremental;
+    if (s == "embree") return BvhSplit::Embree;
     return BvhSplit::BinnedSah;
 }
 
@@ -102,8 +103,9 @@ ParamSchema Bvh::schema() {
         {"split", ParamType::Choice, "binned-sah",
          "builder: binned SAH (Wald 2007), full-sweep SAH (MacDonald-Booth 1990), spatial middle, object "
          "median, the scene's modelling hierarchy with SAH below, Morton-code LBVH (Karras 2012), spatial "
-         "splits (Stich et al. 2009), Goldsmith-Salmon insertion (1987)",
-         {"binned-sah", "sah", "midpoint", "median", "hierarchy", "lbvh", "sbvh", "incremental"}},
+         "splits (Stich et al. 2009), Goldsmith-Salmon insertion (1987), Embree's binary SAH builder (rtcBuildBVH: "
+         "Embree's tree quality under this traversal)",
+         {"binned-sah", "sah", "midpoint", "median", "hierarchy", "lbvh", "sbvh", "incremental", "embree"}},
         {"leaf", ParamType::Int, "4", "largest leaf; larger nodes are always split", {}, 1, 255},
         {"bins", ParamType::Int, "32", "bins per axis of the binned SAH (also sbvh's, and below hierarchy's objects)",
          {}, 2, 256},

@@ -569,6 +569,7 @@ BvhTree build_bvh(const BvhBuildInput& input, const BvhBuildConfig& config, Memo
             case BvhSplit::Lbvh: return build_lbvh(input, config);
             case BvhSplit::Sbvh: return build_sbvh(input, config);
             case BvhSplit::Incremental: return build_incremental(input, config);
+            case BvhSplit::Embree: return build_embree(input, config, budget);
             default: break;
         }
         std::vector<PrimRef> prim_refs = make_prim_refs(input.boxes);

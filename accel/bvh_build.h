@@ -11,6 +11,8 @@
 //   sbvh          spatial splits (Stich, Friedrich, Dietrich, "Spatial splits in bounding volume
 //                 hierarchies", HPG 2009)
 //   incremental   insertion with the surface-area cost estimate (Goldsmith & Salmon 1987)
+//   embree        Embree's own binary SAH builder (rtcBuildBVH), to tell tree quality from
+//                 traversal speed when comparing with the `embree` reference
 //
 // Builders see primitive boxes only (and, for `hierarchy`, the group tree as plain data), never
 // the scene or the traversal's node layout. Each returns a BvhTree: nodes in depth-first order
@@ -27,7 +29,7 @@
 
 namespace rb {
 
-enum class BvhSplit { Midpoint, Median, SweepSah, BinnedSah, Hierarchy, Lbvh, Sbvh, Incremental };
+enum class BvhSplit { Midpoint, Median, SweepSah, BinnedSah, Hierarchy, Lbvh, Sbvh, Incremental, Embree };
 
 struct BvhBuildConfig {
     BvhSplit split = BvhSplit::BinnedSah;

@@ -169,5 +169,6 @@ BvhTree build_hierarchy(const BvhBuildInput& input, const BvhBuildConfig& config
 BvhTree build_lbvh(const BvhBuildInput& input, const BvhBuildConfig& config);
 BvhTree build_sbvh(const BvhBuildInput& input, const BvhBuildConfig& config);
 BvhTree build_incremental(const BvhBuildInput& input, const BvhBuildConfig& config);
+BvhTree build_embree(const BvhBuildInput& input, const BvhBuildConfig& config, MemoryBudget& budget);
 
 }  // namespace rb::bvh_detail

@@ -11,6 +11,6 @@ target_compile_definitions(bench_bvh_family PRIVATE RB_SHARED_DATA="${CMAKE_SOUR
 
 foreach(variant counters counters_stripped)
   add_executable(bench_${variant} counters.cpp ${RB_BVH_SOURCES})
-  target_link_libraries(bench_${variant} PRIVATE rb_rays rb_scenes rb_cgal benchmark::benchmark)
+  target_link_libraries(bench_${variant} PRIVATE rb_rays rb_scenes rb_cgal embree benchmark::benchmark)
 endforeach()
 target_compile_definitions(bench_counters_stripped PRIVATE RB_STRIP_COUNTERS)

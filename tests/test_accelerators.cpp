@@ -168,7 +168,8 @@ TEST(BvhBuild, DeterministicForAnyThreadCount) {
     for (uint32_t p = 0; p < scene.num_primitives(); ++p) boxes.push_back(scene.prim_bounds(p));
     const BvhBuildInput input{boxes, scene.groups, scene.num_triangles()};
     for (BvhSplit split : {BvhSplit::Midpoint, BvhSplit::Median, BvhSplit::SweepSah, BvhSplit::BinnedSah,
-                           BvhSplit::Hierarchy, BvhSplit::Lbvh, BvhSplit::Sbvh, BvhSplit::Incremental}) {
+                           BvhSplit::Hierarchy, BvhSplit::Lbvh, BvhSplit::Sbvh, BvhSplit::Incremental,
+                           BvhSplit::Embree}) {
         MemoryBudget budget;
         BvhBuildConfig one, two;
         one.split = two.split = split;

@@ -20,7 +20,7 @@
 namespace rb {
 namespace {
 
-const char* const kSplits[] = {"midpoint", "median", "sah", "binned-sah", "hierarchy", "lbvh", "sbvh", "incremental"};
+const char* const kSplits[] = {"midpoint", "median", "sah", "binned-sah", "hierarchy", "lbvh", "sbvh", "incremental", "embree"};
 
 Scene coincident_scene() {
     // Many copies of one triangle: no split separates them (see test_accelerators.cpp).
@@ -253,7 +253,7 @@ TEST(BvhBuilders, MedianIsBalancedAndEveryBuilderStaysShallow) {
     const BvhTree median = build(scene, boxes, BvhSplit::Median);
     EXPECT_LE(bvh_tree_depth(median), 10u);  // ceil(log2(3001 / 4)) = 10
     for (BvhSplit s : {BvhSplit::Midpoint, BvhSplit::SweepSah, BvhSplit::BinnedSah, BvhSplit::Lbvh,
-                       BvhSplit::Sbvh, BvhSplit::Incremental, BvhSplit::Hierarchy})
+                       BvhSplit::Sbvh, BvhSplit::Incremental, BvhSplit::Hierarchy, BvhSplit::Embree})
         EXPECT_LE(bvh_tree_depth(build(scene, boxes, s)), 96u) << int(s);
 }
 
