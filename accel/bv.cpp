@@ -1,8 +1,10 @@
 #include "bv.h"
 
+#include <chrono>
 #include <numeric>
 
 #include "bvh_build.h"
+#include "core/random.h"
 
 namespace rb {
 
@@ -106,6 +108,44 @@ void BoundingVolumes::build(const BuildContext& ctx) {
         objects_.push_back(o);
     }
     ctx.budget.charge(memory_bytes() - n * sizeof(uint32_t), "bounding volumes");
+    switch (kind_) {
+        case Kind::Sphere: volume_test_ns_ = time_volume_tests<Kind::Sphere>(); break;
+        case Kind::Aabb: volume_test_ns_ = time_volume_tests<Kind::Aabb>(); break;
+        case Kind::Kdop: volume_test_ns_ = time_volume_tests<Kind::Kdop>(); break;
+        case Kind::Obb: volume_test_ns_ = time_volume_tests<Kind::Obb>(); break;
+        case Kind::Hull: volume_test_ns_ = time_volume_tests<Kind::Hull>(); break;
+    }
+}
+
+// Weghorst et al.'s B for this scene, measured once after the build: the mean time of one
+// volume test, over 256 fixed rays from a sphere around the scene towards points of its box,
+// repeated for at least a millisecond.
+template <BoundingVolumes::Kind K>
+double BoundingVolumes::time_volume_tests() const {
+    if (objects_.empty()) return 0;
+    const Bounds3f box = scene_->bounds();
+    std::vector<PreparedRay> rays;
+    std::vector<VolumeRay> volume_rays;
+    for (uint32_t i = 0; i < 256; ++i) {
+        ItemRandom r(17, i);
+        Ray ray;
+        const Vec3f target = box.lo + box.extent() * Vec3f(r.next(), r.next(), r.next());
+        ray.org = box.center() + normalize(Vec3f(r.next(), r.next(), r.next()) - Vec3f(0.5f)) * box.diagonal();
+        ray.dir = target - ray.org;
+        if (!is_valid(ray)) continue;
+        rays.emplace_back(ray);
+        volume_rays.emplace_back(rays.back());
+    }
+    using Clock = std::chrono::steady_clock;
+    const auto start = Clock::now();
+    size_t tests = 0, hits = 0;
+    do {
+        for (size_t i = 0; i < rays.size(); ++i)
+            for (const Object& o : objects_) hits += hit_volume<K>(o, rays[i], volume_rays[i], kInfinity);
+        tests += rays.size() * objects_.size();
+    } while (Clock::now() - start < std::chrono::milliseconds(1));
+    const double ns = std::chrono::duration<double, std::nano>(Clock::now() - start).count();
+    return hits <= tests ? ns / double(tests) : 0.0;  // the comparison keeps the loop from being optimised away
 }
 
 size_t BoundingVolumes::memory_bytes() const {
@@ -126,7 +166,8 @@ StructureStats BoundingVolumes::structure_stats() const {
     }
     return {{"objects", objects},
             {"prims_per_object", objects > 0 ? double(prims_.size()) / objects : 0},
-            {"planes_per_volume", planes}};
+            {"planes_per_volume", planes},
+            {"volume_test_ns", volume_test_ns_}};
 }
 
 bool BoundingVolumes::inside(const Object& o, const Vec3f& p) const {

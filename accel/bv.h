@@ -8,9 +8,11 @@
 // Kinds (bounding_volumes.h): sphere (Welzl's smallest, or Ritter's), aabb, kdop (Kay & Kajiya's
 // slabs, 7 normals or 13), obb (CGAL's oriented box), hull (CGAL's convex hull as half-spaces).
 //
-// Counters: node_visits = volume tests, leaf_visits = volumes hit (objects whose primitives were
-// tested), leaf_misses = volumes hit whose object then yielded no hit (closer than the best so
-// far, for closest-hit queries); tightness = leaf_misses / leaf_visits.
+// Counters: node_visits = volume tests (b), leaf_visits = volumes hit (i: objects whose
+// primitives were tested), leaf_misses = volumes hit whose object then yielded no hit (closer
+// than the best so far, for closest-hit queries); tightness = leaf_misses / leaf_visits. The
+// structure statistics add the test cost B (volume_test_ns, timed once after the build) and
+// planes_per_volume.
 #pragma once
 
 #include <vector>
@@ -51,6 +53,7 @@ private:
     };
     template <Kind K, bool AnyHit, class S> bool traverse(const PreparedRay& ray, Hit& hit, S& stats) const;
     template <Kind K> bool hit_volume(const Object& o, const PreparedRay& r, const VolumeRay& vr, float best) const;
+    template <Kind K> double time_volume_tests() const;
     bool inside(const Object& o, const Vec3f& p) const;
 
     Kind kind_ = Kind::Aabb;
@@ -62,6 +65,7 @@ private:
     std::vector<float> slab_extents_;  ///< kdop: (min, max) per non-axis direction per object
     std::vector<OrientedBox> boxes_;   ///< obb
     std::vector<Plane> planes_;        ///< hull
+    double volume_test_ns_ = 0;        ///< measured after the build (see time_volume_tests)
 };
 
 extern template class BatchTraversal<BoundingVolumes>;

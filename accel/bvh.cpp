@@ -107,7 +107,7 @@ ParamSchema Bvh::schema() {
          "Embree's tree quality under this traversal)",
          {"binned-sah", "sah", "midpoint", "median", "hierarchy", "lbvh", "sbvh", "incremental", "embree"}},
         {"leaf", ParamType::Int, "4", "largest leaf; larger nodes are always split", {}, 1, 255},
-        {"bins", ParamType::Int, "32", "bins per axis of the binned SAH (also sbvh's, and below hierarchy's objects)",
+        {"bins", ParamType::Int, "32", "bins per axis of the binned SAH (a node of n references uses at most max(8, n/2); also sbvh's, and below hierarchy's objects)",
          {}, 2, 256},
         {"ct", ParamType::Float, "1", "SAH cost of a traversal step", {}, 1e-6, 1e6},
         {"ci", ParamType::Float, "1", "SAH cost of a primitive test", {}, 1e-6, 1e6},

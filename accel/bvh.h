@@ -30,7 +30,6 @@
 #include "bvh_build.h"
 #include "core/accelerator.h"
 #include "core/params.h"
-#include "huge_pages.h"
 
 namespace rb {
 
@@ -98,12 +97,12 @@ private:
     const Scene* scene_ = nullptr;
     /// The traversal nodes of the chosen bounds (the other vector is empty); node 0 holds the
     /// root as child 0 and an unused child 1.
-    std::vector<Node, HugePageAllocator<Node>> nodes_;
-    std::vector<SphereNode, HugePageAllocator<SphereNode>> sphere_nodes_;
-    std::vector<uint32_t, HugePageAllocator<uint32_t>> order_;
+    std::vector<Node> nodes_;
+    std::vector<SphereNode> sphere_nodes_;
+    std::vector<uint32_t> order_;
     /// Vertices of static triangles copied into leaf order, so a leaf reads contiguous memory;
     /// the floats are the scene's own, so the shared test gives the oracle's exact answer.
-    std::vector<TriangleVerts, HugePageAllocator<TriangleVerts>> verts_;
+    std::vector<TriangleVerts> verts_;
     bool copied_verts_ = false;
     uint32_t max_depth_ = 0;
     double builder_ms_ = 0;

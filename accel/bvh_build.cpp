@@ -257,9 +257,12 @@ uint32_t TopDownBuilder::split(const BuildNode& node, const RangeBounds& bounds,
         switch (strategy_) {
             case BvhSplit::BinnedSah: {
                 std::span<PrimRef> range = refs_.subspan(node.begin, n);
-                const BinnedSplit s = find_binned_split(range, bounds, config_.bins, config_);
+                // Small nodes bin more coarsely (one bin per two references, at least 8): their
+                // bins would be mostly empty, and clearing and sweeping them dominates.
+                const uint32_t k = std::min(config_.bins, std::max(8u, n / 2));
+                const BinnedSplit s = find_binned_split(range, bounds, k, config_);
                 if (small && (s.axis < 0 || leaf_cost <= s.cost)) return node.begin;
-                if (s.axis >= 0) return node.begin + partition_binned(range, s, config_.bins, left, right);
+                if (s.axis >= 0) return node.begin + partition_binned(range, s, k, left, right);
                 break;
             }
             case BvhSplit::SweepSah: {
@@ -396,6 +399,8 @@ public:
         const auto out = uint32_t(tree.nodes.size());
         tree.nodes.push_back({node.bounds, 0, 0});
         if (node.is_leaf()) {
+            // A count of 0 would read as an interior node: never let a builder's bug through.
+            if (node.end == node.begin) throw std::logic_error("a BVH builder made an empty leaf");
             tree.nodes[out].index = uint32_t(tree.order.size());
             tree.nodes[out].count = node.end - node.begin;
             for (uint32_t i = node.begin; i < node.end; ++i) tree.order.push_back(refs[i].id);
@@ -452,20 +457,32 @@ using namespace bvh_detail;
 
 namespace {
 
-/// Whether the union of `cover` contains box b (closed boxes). Cuts b along any face of a
-/// cover box that passes through b's interior and checks both parts; once no face cuts it,
-/// every cover box either contains b or meets it only on its boundary.
+/// Whether the union of `cover` contains box b (closed boxes). Keeps the cover boxes that meet
+/// b and cuts b along a face of theirs that passes through its interior, the median of such
+/// faces on the axis with most of them (sbvh can cut one large primitive into thousands of
+/// pieces: this keeps the recursion logarithmic), then checks both parts; once no face cuts b,
+/// every box left either contains b or meets it only on its boundary.
 bool covered(const Bounds3f& b, std::span<const Bounds3f> cover) {
+    std::vector<Bounds3f> near;
     for (const Bounds3f& c : cover)
+        if (c.lo.x <= b.hi.x && c.lo.y <= b.hi.y && c.lo.z <= b.hi.z && c.hi.x >= b.lo.x && c.hi.y >= b.lo.y &&
+            c.hi.z >= b.lo.z) {
+            if (c.contains(b)) return true;
+            near.push_back(c);
+        }
+    std::vector<float> planes[3];
+    for (const Bounds3f& c : near)
         for (int a = 0; a < 3; ++a)
             for (float plane : {c.lo[a], c.hi[a]})
-                if (plane > b.lo[a] && plane < b.hi[a]) {
-                    Bounds3f lower = b, upper = b;
-                    lower.hi[a] = plane;
-                    upper.lo[a] = plane;
-                    return covered(lower, cover) && covered(upper, cover);
-                }
-    return std::any_of(cover.begin(), cover.end(), [&](const Bounds3f& c) { return c.contains(b); });
+                if (plane > b.lo[a] && plane < b.hi[a]) planes[a].push_back(plane);
+    const int a = int(std::max_element(planes, planes + 3, [](const auto& x, const auto& y) { return x.size() < y.size(); }) - planes);
+    if (planes[a].empty()) return false;
+    const auto mid = planes[a].begin() + long(planes[a].size() / 2);
+    std::nth_element(planes[a].begin(), mid, planes[a].end());
+    Bounds3f lower = b, upper = b;
+    lower.hi[a] = *mid;
+    upper.lo[a] = *mid;
+    return covered(lower, near) && covered(upper, near);
 }
 
 }  // namespace

@@ -37,9 +37,9 @@ struct BvhBuildConfig {
     /// midpoint and median split every node above it. Larger leaves: fewer nodes, more tests.
     uint32_t max_leaf = 4;
     /// Bins per axis of the binned SAH (default 32; also sbvh's object and spatial bins and the
-    /// SAH below the hierarchy's objects). More bins approach the full sweep at more build cost;
-    /// on teapot-stadium 32 bins visit 9% fewer nodes per diffuse ray than 16 for the same
-    /// build time (binning, not the per-node sweep over bins, dominates it).
+    /// SAH below the hierarchy's objects); a node of n references uses at most max(8, n / 2).
+    /// More bins approach the full sweep at more build cost: on teapot-stadium 32 bins visit 9%
+    /// fewer nodes per diffuse ray than 16, for about 2% more build time.
     uint32_t bins = 32;
     /// SAH cost of a traversal step and of a primitive test (defaults 1 and 1). Their ratio
     /// sets how readily the SAH builders split instead of making a leaf.

@@ -106,15 +106,24 @@ private:
             if (small && config_.cost_intersect * float(n) <= best) return leaf(k, refs);
             if (spatial.cost < object.cost) {
                 split_spatial(refs, pool_[k].bounds, spatial, left, right);
-            } else if (object.axis >= 0) {
-                RangeBounds unused_l, unused_r;
-                const uint32_t mid = partition_binned(refs, object, config_.bins, unused_l, unused_r);
-                left.assign(refs.begin(), refs.begin() + mid);
-                right.assign(refs.begin() + mid, refs.end());
-            } else if (small) {
-                return leaf(k, refs);
-            } else {
-                halve(refs, left, right);
+                // Unsplitting (or planes too close for distinct floats) can move every
+                // reference to one side; then none was duplicated and the object split takes over.
+                if (left.empty() || right.empty()) {
+                    left.clear();
+                    right.clear();
+                }
+            }
+            if (left.empty()) {
+                if (object.axis >= 0) {
+                    RangeBounds unused_l, unused_r;
+                    const uint32_t mid = partition_binned(refs, object, config_.bins, unused_l, unused_r);
+                    left.assign(refs.begin(), refs.begin() + mid);
+                    right.assign(refs.begin() + mid, refs.end());
+                } else if (small) {
+                    return leaf(k, refs);
+                } else {
+                    halve(refs, left, right);
+                }
             }
         }
         refs = {};

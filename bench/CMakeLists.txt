@@ -7,7 +7,6 @@ target_link_libraries(bench_micro PRIVATE rb_harness benchmark::benchmark)
 # The BVH family and per-object bounding volumes: build times, traversal, volume test costs.
 add_executable(bench_bvh_family bvh_family.cpp)
 target_link_libraries(bench_bvh_family PRIVATE rb_harness rb_cgal benchmark::benchmark)
-target_compile_definitions(bench_bvh_family PRIVATE RB_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
 
 foreach(variant counters counters_stripped)
   add_executable(bench_${variant} counters.cpp ${RB_BVH_SOURCES})

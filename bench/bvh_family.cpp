@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "bounding_volumes.h"
+#include "build_info.h"
 #include "registry.h"
 #include "scene_registry.h"
 #include "trace.h"
@@ -18,7 +19,7 @@
 namespace rb {
 namespace {
 
-const char* const kBunny = RB_SHARED_DATA "/bun_zipper.ply";
+const char* const kBunny = RB_SOURCE_DIR "/../shared/data/bun_zipper.ply";
 
 struct SceneCase {
     LoadedScene scene;
@@ -121,7 +122,7 @@ void register_all() {
     std::vector<std::string> scenes = {"teapot-stadium"};
     if (std::filesystem::exists(kBunny)) scenes.push_back(kBunny);
     const std::vector<std::string> builds = {
-        "embree",          "bvh",          "bvh:split=sah",       "bvh:split=midpoint", "bvh:split=median",
+        "embree", "bvh", "bvh:bins=16", "bvh:split=sah",       "bvh:split=midpoint", "bvh:split=median",
         "bvh:split=hierarchy", "bvh:split=lbvh", "bvh:split=sbvh", "bvh:split=incremental", "bvh:bounds=sphere"};
     const std::vector<std::string> traces = {"embree", "bvh", "bvh:bins=16", "bvh:split=sah"};
     for (const std::string& s : scenes) {

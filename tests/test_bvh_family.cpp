@@ -4,10 +4,12 @@
 // the insertion order's seed), and the conservativeness of the volume tests.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <map>
 #include <set>
 
 #include "bounding_volumes.h"
+#include "build_info.h"
 #include "brute.h"
 #include "bvh.h"
 #include "core/random.h"
@@ -48,6 +50,26 @@ Scene sliver_scene(uint32_t n) {
     return b.finish();
 }
 
+Scene walls_scene(uint32_t n) {
+    // Axis-aligned rectangles on a grid, as in architecture: flat boxes, long thin triangles,
+    // many faces in the same planes, large ones straddling everything.
+    SceneBuilder b("walls");
+    for (uint32_t i = 0; i < n; ++i) {
+        ItemRandom r(9, i);
+        const int a = std::min(2, int(r.next() * 3.0f)), u = (a + 1) % 3, v = (a + 2) % 3;
+        const Vec3f p(std::floor(r.next() * 8.0f), std::floor(r.next() * 8.0f), std::floor(r.next() * 8.0f));
+        const float du = 1.0f + std::floor(r.next() * r.next() * 8.0f), dv = 0.25f + std::floor(r.next() * 3.0f);
+        Vec3f c10 = p, c11 = p, c01 = p;
+        c10[u] += du;
+        c11[u] += du;
+        c11[v] += dv;
+        c01[v] += dv;
+        b.add_triangle(p, c10, c11);
+        b.add_triangle(p, c11, c01);
+    }
+    return b.finish();
+}
+
 struct Reference {
     Scene scene;
     std::vector<RayGroup> groups;
@@ -59,7 +81,10 @@ const Reference& reference(const std::string& spec) {
     auto& slot = cache[spec];
     if (!slot) {
         slot = std::make_unique<Reference>();
-        slot->scene = spec == "duplicates" ? coincident_scene() : spec == "slivers" ? sliver_scene(1000) : load_scene(spec).scene;
+        slot->scene = spec == "duplicates" ? coincident_scene()
+                      : spec == "slivers"  ? sliver_scene(1000)
+                      : spec == "walls"    ? walls_scene(1500)
+                                           : load_scene(spec).scene;
         slot->groups = adversarial_rays(slot->scene, 300, 13);
         BruteForce brute;
         MemoryBudget budget;
@@ -134,7 +159,7 @@ INSTANTIATE_TEST_SUITE_P(Scenes, Family,
                          ::testing::Values("teapot-stadium:teapot_tris=2000,stadium_tris=20000",
                                            "random:n=3000,spheres=400,size=0.05",
                                            "random:n=2000,spheres=200,size=0.05,motion=0.1", "duplicates", "slivers",
-                                           "random:n=0"),
+                                           "walls", "random:n=0"),
                          [](const auto& info) {
                              std::string name = info.param.substr(0, info.param.find(':')) + std::to_string(info.index);
                              for (char& c : name)
@@ -191,16 +216,27 @@ TEST(BvhValidator, AcceptsDuplicatesOnlyWhereTheyCoverTheBox) {
     EXPECT_NE(validate_bvh_tree(t, boxes, true), "");
 }
 
-TEST(BvhBuilders, SbvhSplitsSliversAndAlphaOneTurnsItOff) {
-    const Scene scene = sliver_scene(4000);
+TEST(BvhBuilders, SbvhSplitsWallsAndAlphaOneTurnsItOff) {
+    const Scene scene = walls_scene(3000);
     const std::vector<Bounds3f> boxes = boxes_of(scene);
     const BvhTree split = build(scene, boxes, BvhSplit::Sbvh);
     EXPECT_EQ(validate_bvh_tree(split, boxes, true), "");
-    EXPECT_GT(split.order.size(), boxes.size() * 11 / 10) << "spatial splits should duplicate many slivers";
+    EXPECT_GT(split.order.size(), boxes.size() * 3 / 2) << "spatial splits should cut many long walls";
     EXPECT_LE(split.order.size(), boxes.size() * 2);
     BvhBuildConfig never;
     never.alpha = 1.0f;
     EXPECT_EQ(build(scene, boxes, BvhSplit::Sbvh, never).order.size(), boxes.size());
+}
+
+// Sponza's large floor and wall triangles are what spatial splits cut into the most pieces.
+TEST(BvhBuilders, EveryBuilderValidatesOnSponza) {
+    const std::string sponza = std::string(RB_SOURCE_DIR) + "/../shared/data/sponza.obj";
+    if (!std::filesystem::exists(sponza)) GTEST_SKIP() << "../shared/data is not here";
+    const Scene scene = load_scene(sponza).scene;
+    const std::vector<Bounds3f> boxes = boxes_of(scene);
+    for (BvhSplit s : {BvhSplit::Midpoint, BvhSplit::Median, BvhSplit::SweepSah, BvhSplit::BinnedSah,
+                       BvhSplit::Hierarchy, BvhSplit::Lbvh, BvhSplit::Sbvh, BvhSplit::Incremental, BvhSplit::Embree})
+        EXPECT_EQ(validate_bvh_tree(build(scene, boxes, s), boxes, s == BvhSplit::Sbvh), "") << int(s);
 }
 
 TEST(BvhBuilders, HierarchyKeepsGroupsApartAtTheTop) {
