@@ -401,9 +401,12 @@ template <class NodeT, BvhOrder O, bool AnyHit, bool ZeroDir, class S>
     float tmax = AnyHit ? r.tmax : hit.t;
     float cull = tmax * kRobustFarScale;
 
+    // Start below node 0, whose only child is the root: testing the root's box would only
+    // repeat what the root node's two child boxes tell (an empty tree leaves node 0 itself,
+    // both of whose boxes are empty).
     Pending stack[kStackSize];
     uint32_t size = 0;
-    Pending current{0, 0, r.tmin};
+    Pending current{nodes[0].first[0], nodes[0].count[0], r.tmin};
     for (;;) {
         if (current.count == 0) {
             const NodeT& node = nodes[current.first];
