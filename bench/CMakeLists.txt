@@ -8,8 +8,12 @@ target_link_libraries(bench_micro PRIVATE rb_harness benchmark::benchmark)
 add_executable(bench_grid_build grid_build.cpp)
 target_link_libraries(bench_grid_build PRIVATE rb_harness benchmark::benchmark)
 
+# The BVH family and per-object bounding volumes: build times, traversal, volume test costs.
+add_executable(bench_bvh_family bvh_family.cpp)
+target_link_libraries(bench_bvh_family PRIVATE rb_harness rb_cgal benchmark::benchmark)
+
 foreach(variant counters counters_stripped)
   add_executable(bench_${variant} counters.cpp ${RB_BVH_SOURCES})
-  target_link_libraries(bench_${variant} PRIVATE rb_rays rb_scenes benchmark::benchmark)
+  target_link_libraries(bench_${variant} PRIVATE rb_rays rb_scenes rb_cgal embree benchmark::benchmark)
 endforeach()
 target_compile_definitions(bench_counters_stripped PRIVATE RB_STRIP_COUNTERS)

@@ -18,6 +18,7 @@ rb_require(tomlplusplus libtomlplusplus-dev)
 rb_require(OpenMesh libopenmesh-dev CONFIG)
 rb_require(CGAL libcgal-dev)
 rb_require(yaml-cpp libyaml-cpp-dev)
+rb_require(Eigen3 libeigen3-dev)  # for CGAL's oriented bounding boxes
 if(RB_BUILD_TESTS)
   rb_require(GTest libgtest-dev)
 endif()

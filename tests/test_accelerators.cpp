@@ -72,7 +72,13 @@ const std::vector<std::string> kScenes = {
 std::vector<std::string> accelerator_specs() {
     std::vector<std::string> specs;
     for (const AcceleratorInfo& info : accelerator_registry()) specs.push_back(info.name);
-    for (const char* variant : {"bvh:split=sah", "bvh:leaf=1", "bvh:leaf=16,bins=4"}) specs.push_back(variant);
+    // Each builder, node bounds and child order once; test_bvh_family.cpp crosses them all and
+    // checks every bounding-volume kind.
+    for (const char* variant :
+         {"bvh:split=sah", "bvh:leaf=1", "bvh:leaf=16,bins=4", "bvh:split=midpoint", "bvh:split=median",
+          "bvh:split=hierarchy", "bvh:split=lbvh", "bvh:split=sbvh,alpha=0", "bvh:split=incremental",
+          "bvh:bounds=sphere", "bvh:order=unordered"})
+        specs.push_back(variant);
     for (const char* variant : {"grid:insert=bbox,mailbox=off", "nested-grid:levels=2,mailbox=off",
                                 "macro-grid:insert=bbox,mailbox=off", "proximity-grid:metric=city-block,mailbox=off"})
         specs.push_back(variant);
@@ -165,14 +171,18 @@ TEST(BvhBuild, DeterministicForAnyThreadCount) {
     const Scene scene = load_scene("teapot-stadium:teapot_tris=2000,stadium_tris=20000").scene;
     std::vector<Bounds3f> boxes;
     for (uint32_t p = 0; p < scene.num_primitives(); ++p) boxes.push_back(scene.prim_bounds(p));
-    for (BvhSplit split : {BvhSplit::BinnedSah, BvhSplit::SweepSah}) {
+    const BvhBuildInput input{boxes, scene.groups, scene.num_triangles()};
+    for (BvhSplit split : {BvhSplit::Midpoint, BvhSplit::Median, BvhSplit::SweepSah, BvhSplit::BinnedSah,
+                           BvhSplit::Hierarchy, BvhSplit::Lbvh, BvhSplit::Sbvh, BvhSplit::Incremental,
+                           BvhSplit::Embree}) {
         MemoryBudget budget;
         BvhBuildConfig one, two;
         one.split = two.split = split;
         two.threads = 2;
-        const BvhTree a = build_bvh(boxes, one, budget), b = build_bvh(boxes, two, budget);
-        ASSERT_EQ(a.order, b.order);
-        ASSERT_EQ(a.nodes.size(), b.nodes.size());
+        const BvhTree a = build_bvh(input, one, budget), b = build_bvh(input, two, budget);
+        EXPECT_EQ(validate_bvh_tree(a, boxes, split == BvhSplit::Sbvh), "") << int(split);
+        ASSERT_EQ(a.order, b.order) << int(split);
+        ASSERT_EQ(a.nodes.size(), b.nodes.size()) << int(split);
         for (size_t i = 0; i < a.nodes.size(); ++i) {
             EXPECT_EQ(a.nodes[i].index, b.nodes[i].index);
             EXPECT_EQ(a.nodes[i].count, b.nodes[i].count);

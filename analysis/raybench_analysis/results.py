@@ -24,12 +24,13 @@ EXTENSION_COLUMNS = [
     "scene_params", "scene_hash", "workload_params", "query", "seed", "cells_visited",
     "mailbox_skips", "check_rays", "embree_disagreements", "nodes", "leaves", "max_depth",
     "sah_cost", "structure", "message", "ray_kinds", "cost_bound", "rays_hash",
+    "leaf_misses",
 ]
 NUMERIC_COLUMNS = [
     "primitives", "rays", "threads", "rep", "build_ms", "memory_bytes", "trace_ms", "mrays_per_s",
     "hits", "node_visits", "leaf_visits", "prim_tests", "mismatches", "seed", "cells_visited",
     "mailbox_skips", "check_rays", "embree_disagreements", "nodes", "leaves", "max_depth", "sah_cost",
-    "cost_bound",
+    "cost_bound", "leaf_misses",
 ]
 # Columns that must hold a number on every row (timings only on rows whose status is ok or mismatch).
 ALWAYS_NUMERIC = ["primitives", "rays", "threads", "rep", "build_ms", "memory_bytes"]
