@@ -31,7 +31,7 @@ const SceneCase& scene_case(const std::string& spec) {
     auto& slot = cache[spec];
     if (!slot) {
         slot = std::make_unique<SceneCase>(SceneCase{load_scene(spec), {}});
-        slot->diffuse = make_workload("diffuse:width=512,height=512", slot->scene.scene, 1, "").rays;
+        slot->diffuse = make_workload("diffuse:width=512,height=512", slot->scene.scene, 1, "").front().rays;
     }
     return *slot;
 }

@@ -235,7 +235,7 @@ TEST(GridBuild, ResolutionFollowsDensityAndExtents) {
 TEST(GridBuild, OverBudgetBeforeAllocating) {
     const Scene scene = load_scene("random:n=20000").scene;
     for (const std::string& spec : kGrids) {
-        for (const std::string& res : {"nx=4096,ny=4096,nz=4096", "density=50"}) {
+        for (const char* res : {"nx=4096,ny=4096,nz=4096", "density=50"}) {
             CreatedAccelerator made = create_accelerator(spec + (spec.find(':') == std::string::npos ? ":" : ",") + res);
             MemoryBudget budget(2 << 20);  // density=50: 10^6 cells, 4 MB of offsets
             EXPECT_THROW(made.accel->build({scene, budget, 1}), OverBudget) << spec << " " << res;
