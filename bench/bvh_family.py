@@ -5,10 +5,11 @@
             teapot-stadium, the bunny and spd-balls (each when present): throughput x Embree,
             build time x Embree, node visits per ray and ns per node visit
   orderings every builder, bvh:order=unordered|any and bvh:bounds=sphere: node visits per ray
-            (deterministic counters) on clustered scenes (teapot-stadium, the bunny), on long
-            thin triangles (generated meshes: axis-aligned planks, slivers in random directions)
-            and on Sponza (random rays: the default camera sees only its roof)
-  volumes   bv:kind=... on teapot-stadium and the bunny, shadow rays: the Weghorst-Hooper-
+            (deterministic counters) on clustered scenes (teapot-stadium, clusters, the bunny),
+            on long thin triangles (generated meshes: axis-aligned planks, slivers in random
+            directions; the slivers stress scene) and on Sponza (random rays: the default camera
+            sees only its roof)
+  volumes   bv:kind=... on the clustered scenes and a field of teapots (instances), shadow rays: the Weghorst-Hooper-
             Greenberg trade-off, tightness (volume hits that miss the object) next to test cost
 
     python3 bench/bvh_family.py build/release/harness/raybench [--out results/bvh-family] [--reps 9]
@@ -103,7 +104,7 @@ def main():
     listed = subprocess.run([args.raybench, "list"], check=True, capture_output=True, text=True).stdout
     bunny = os.path.join(SHARED, "bun_zipper.ply")
     sponza = os.path.join(SHARED, "sponza.obj")
-    clustered = ["teapot-stadium"] + ([bunny] if os.path.exists(bunny) else [])
+    clustered = ["teapot-stadium", "clusters"] + ([bunny] if os.path.exists(bunny) else [])
     perf_scenes = clustered + (["spd-balls"] if "spd-balls" in listed else [])
     planks, slivers = os.path.join(args.out, "planks.obj"), os.path.join(args.out, "slivers.obj")
     write_slivers(planks, True)
@@ -122,7 +123,7 @@ def main():
 
     variants = ["bvh:split=" + s for s in SPLITS] + ["bvh:order=unordered", "bvh:order=any", "bvh:bounds=sphere"]
     order = jobs(run(args.raybench, os.path.join(args.out, "orderings"), clustered, variants, ["diffuse"], 1))
-    thin = [planks, slivers] + ([sponza] if os.path.exists(sponza) else [])
+    thin = [planks, slivers, "slivers:n=60000"] + ([sponza] if os.path.exists(sponza) else [])
     order += jobs(run(args.raybench, os.path.join(args.out, "orderings-random"), thin, variants, ["random:n=20000"], 1))
     print("\n## Node visits per ray (counted pass; diffuse rays, random rays for planks, slivers and Sponza)\n")
     print("| scene | accel | nodes/ray | leaves/ray | prims/ray | SAH | refs/prim | build ms | mismatches |")
@@ -142,7 +143,7 @@ def main():
 
     kinds = ["bv:kind=aabb", "bv:kind=sphere", "bv:kind=sphere,sphere=ritter", "bv:kind=kdop", "bv:kind=kdop,slabs=13",
              "bv:kind=obb", "bv:kind=hull"]
-    volumes = jobs(run(args.raybench, os.path.join(args.out, "volumes"), clustered, kinds, ["shadow"], 1,
+    volumes = jobs(run(args.raybench, os.path.join(args.out, "volumes"), clustered + ["instances"], kinds, ["shadow"], 1,
                        ["--max-pass-seconds", "2"]))
     print("\n## Per-object bounding volumes, shadow rays: tightness next to test cost\n")
     print("| scene | accel | objects | volume tests/ray (b) | volume hits/ray (i) | hits missing the object | "

@@ -386,8 +386,8 @@ void Runner::summary() const {
                     accel.c_str(), static_cast<unsigned long long>(r.rays), r.status == "ok" || r.status == "mismatch" ? m : 0.0,
                     ratio, r.build_ms, double(r.memory_bytes) / (1024.0 * 1024.0), mism.c_str(), r.status.c_str());
     }
-    std::printf("\nMrays/s: median over %d repetitions, %d threads. Full results: %s/results.csv\n",
-                opt_.reps, threads_, opt_.out_dir.c_str());
+    std::printf("\nMrays/s: median over %d repetitions, %d thread%s. Full results: %s/results.csv\n",
+                opt_.reps, threads_, threads_ == 1 ? "" : "s", opt_.out_dir.c_str());
 }
 
 int Runner::run() {
