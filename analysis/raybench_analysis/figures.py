@@ -303,3 +303,53 @@ def cost_model(fits: pd.DataFrame, out_dir: Path) -> str | None:
     fig.legend(list(handles.values()), list(handles), loc="upper center", bbox_to_anchor=(0.5, 0.0),
                ncol=min(4, len(handles)), frameon=False, fontsize=8)
     return _save(fig, out_dir, "cost_model.png")
+
+
+def _structure(text: str) -> dict[str, str]:
+    return dict(kv.split("=", 1) for kv in str(text or "").split(";") if "=" in kv)
+
+
+def bounding_volumes(jobs: pd.DataFrame, runs: list[str], out_dir: Path) -> str | None:
+    """Weghorst, Hooper and Greenberg's trade-off for the per-object volumes (`bv`): how often a
+    volume that a ray hits turns out to hide no hit (leaf_misses / leaf_visits) against what one
+    volume test costs (volume_test_ns, timed once after the build)."""
+    bv = jobs[(jobs["accel"] == "bv") & (jobs["leaf_visits_per_ray"].fillna(0) > 0)].copy()
+    if bv.empty:
+        return None
+    bv["test_ns"] = [float(_structure(s).get("volume_test_ns", "nan")) for s in bv["structure"]]
+    bv["wasted"] = bv["leaf_misses_per_ray"] / bv["leaf_visits_per_ray"]
+    bv = bv[bv["test_ns"] > 0]
+    if bv.empty:
+        return None
+    keys = _facet_keys(bv)
+    fig, axes = _facets(len(keys), width=5.0, height=3.6)
+    labels = list(dict.fromkeys(bv["label"]))
+    colors = _colors(labels)
+    for ax, key in zip(axes, keys):
+        part = _facet(bv, key)
+        for _, j in part.iterrows():
+            k = labels.index(j["label"])
+            name = j["label"] + (f" [{j['run']}]" if len(runs) > 1 else "")
+            ax.plot(j["test_ns"], j["wasted"], "osD^v<>p"[k % 8], color=colors[j["label"]], markersize=7,
+                    linestyle="none", label=name, alpha=0.85)
+        lo, hi = part["test_ns"].min(), part["test_ns"].max()
+        ax.set_xscale("log")
+        ax.set_xlim(lo / 1.6, hi * 1.6)
+        _log_axis(ax.xaxis, lo, hi)
+        # The fractions of one scene usually lie close together: zoom on them, inside [0, 1].
+        bottom, top = part["wasted"].min(), part["wasted"].max()
+        pad = max(0.05, (top - bottom) * 0.25)
+        ax.set_ylim(max(0.0, bottom - pad), min(1.0, top + pad))
+        ax.grid(which="both", alpha=0.3)
+        ax.set_xlabel("cost of one volume test (ns, log scale)")
+        ax.set_ylabel("volume hits with no object hit")
+        ax.set_title(_facet_title(part.iloc[0]), fontsize=9)
+    handles = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(label, handle)
+    fig.suptitle("Per-object bounding volumes: tightness against test cost (lower left is better)", y=1.0)
+    fig.tight_layout()
+    fig.legend(list(handles.values()), list(handles), loc="upper center", bbox_to_anchor=(0.5, 0.0),
+               ncol=min(4, len(handles)), frameon=False, fontsize=8)
+    return _save(fig, out_dir, "bounding_volumes.png")

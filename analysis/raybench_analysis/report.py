@@ -106,6 +106,10 @@ SECTIONS = [
     ("scaling", "Build time and memory against size", "Log–log axes: the slope is the exponent of the growth "
                                                       "(O(N log N) shows as slightly above 1, O(N²) as 2)."),
     ("work_per_ray", "Work per ray", "Totals of the counted pass divided by the rays traced."),
+    ("bounding_volumes", "Per-object bounding volumes", "For `bv` jobs: the fraction of volume hits in which the "
+                                                        "object gave no closer hit, against the time of one volume "
+                                                        "test (Weghorst, Hooper and Greenberg's b·B + i·I trade-off: "
+                                                        "a tighter volume saves object tests i·I at a dearer B)."),
     ("cost_model", "Cost model", "Time per ray ≈ C_T · traversal steps (node visits + cells visited) + C_I · "
                                  "primitive tests (Havran; MacDonald and Booth), fitted per accelerator by "
                                  "non-negative least squares over its jobs. Time is core-ns per ray (wall time × "
@@ -155,6 +159,7 @@ def build_report(directories: list[str], out: str | Path, reference: str = "embr
         "throughput": figures.throughput(jobs, runs, figure_dir),
         "speedup": figures.speedup(speedups, runs, reference, figure_dir),
         "work_per_ray": figures.work_per_ray(jobs, runs, figure_dir),
+        "bounding_volumes": figures.bounding_volumes(jobs, runs, figure_dir),
     }
     files["scaling"], slopes = figures.scaling(jobs, figure_dir)
     fits = figures.fit_cost_model(jobs)

@@ -42,7 +42,7 @@ STATUSES = {"ok", "mismatch", "unsupported", "over_budget", "error"}
 JOB_KEY = ["scene", "scene_params", "accel", "params", "workload", "workload_params", "threads"]
 
 # Counters as totals in results.csv; divided by `rays` they are comparable across ray counts.
-PER_RAY_COUNTERS = ["node_visits", "leaf_visits", "prim_tests", "cells_visited", "mailbox_skips"]
+PER_RAY_COUNTERS = ["node_visits", "leaf_visits", "prim_tests", "cells_visited", "mailbox_skips", "leaf_misses"]
 
 
 class ResultsError(Exception):
@@ -180,7 +180,7 @@ def job_summary(rows: pd.DataFrame) -> pd.DataFrame:
     rows["core_ns_per_ray"] = rows["trace_ms"] * 1e6 * rows["threads"] / rows["rays"].where(rows["rays"] > 0)
     aggregations = {
         "label": "first", "primitives": "first", "rays": "first", "build_ms": "first", "memory_bytes": "first",
-        "status": "first", "message": "first", "mrays_median": ("mrays_per_s", "median"),
+        "status": "first", "message": "first", "structure": "first", "mrays_median": ("mrays_per_s", "median"),
         "mrays_min": ("mrays_per_s", "min"), "mrays_max": ("mrays_per_s", "max"),
         "core_ns_per_ray": ("core_ns_per_ray", "median"),
     }

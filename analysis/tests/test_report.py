@@ -102,3 +102,17 @@ def test_an_unfinished_run_is_named(tmp_path, capsys):
     shutil.copy(DATA / "real-run" / "results.csv", partial / "results.csv.partial")
     assert report.main([str(partial), "-o", str(tmp_path / "out")]) == 2
     assert "did not finish" in capsys.readouterr().err
+
+
+def test_bounding_volume_trade_off_is_plotted_for_bv_runs(tmp_path):
+    # data/real-bv: `raybench run --scene instances:nx=3,ny=3 --accel bv --accel bv:kind=sphere
+    # --accel bv:kind=kdop --accel bv:kind=obb --accel bv:kind=hull --accel embree
+    # --workload shadow:width=64,height=64 --reps 3 --threads 1`
+    out = tmp_path / "report"
+    assert report.main([str(DATA / "real-bv"), "-o", str(out)]) == 0
+    assert "bounding_volumes.png" in {f.name for f in linked_files(out)}
+    assert (out / "figures" / "bounding_volumes.png").stat().st_size > 10_000
+    # Runs without bv jobs get no such figure.
+    other = tmp_path / "other"
+    assert report.main([str(DATA / "real-run"), "-o", str(other)]) == 0
+    assert not (other / "figures" / "bounding_volumes.png").exists()
