@@ -25,7 +25,7 @@ const std::vector<AcceleratorInfo>& accelerator_registry() {
     static const std::vector<AcceleratorInfo> table = {
         {"brute", "every ray against every primitive; the oracle", "-", {},
          [](const Params&) { return std::make_unique<BruteForce>(); }},
-        {"bvh", "binary BVH: eight builders, box or sphere nodes, three child orders; stack traversal",
+        {"bvh", "binary BVH: nine builders (one is Embree's), box or sphere nodes, three child orders; stack traversal",
          "Wald 2007 (binned SAH); MacDonald & Booth 1990 (SAH); Goldsmith & Salmon 1987; Karras 2012 (LBVH); "
          "Stich et al. 2009 (SBVH); Ize 2013 (robust traversal)",
          Bvh::schema(), factory<Bvh>()},
