@@ -150,10 +150,15 @@ def compare(baseline: ResultSet, current: ResultSet, config: GateConfig) -> tupl
     new_rays = _contexts_with_new_rays(base_jobs, cur_jobs, config)
 
     for key, b in base_jobs.items():
+        name = key_text[key]
         if key not in cur_jobs:
+            # A baseline job that vanished may hide a regression: it was removed from the suite,
+            # or a changed parameter default renamed it (its canonical parameters are its name).
+            checks.append(Check(name, "job", NOT_COMPARABLE, "present", "missing",
+                                note="not in the current run (removed, or renamed by a changed parameter "
+                                     "default): refresh the baseline if that is intended"))
             continue
         c = cur_jobs[key]
-        name = key_text[key]
         b0, c0 = b.iloc[0], c.iloc[0]
         if b0["status"] != c0["status"] or b0["status"] not in TIMED_STATUSES:
             checks.append(_status_check(name, b0, c0))

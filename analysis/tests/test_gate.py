@@ -86,11 +86,13 @@ def test_a_failing_accelerator_is_a_regression(tmp_path, capsys):
     assert any("cgal-aabb" in f and "status" in f for f in findings(out))
 
 
-def test_jobs_on_one_side_are_listed(tmp_path, capsys):
+def test_jobs_on_one_side_are_listed_and_vanished_ones_are_not_comparable(tmp_path, capsys):
     code = run_gate(tmp_path, synthetic.rows(seed=1),
                     synthetic.rows(seed=2, accels=["bvh", "embree", "grid"]))
     out = capsys.readouterr().out
-    assert code == 0, out
+    # New jobs are only listed; vanished ones cannot be judged, so the gate says so (exit 2).
+    assert code == 2, out
+    assert sum("cgal-aabb" in f and "not in the current run" in f for f in findings(out)) == 2
     listed = out.split("### Jobs on one side only")[1]
     assert listed.count("only in the baseline") == 2 and "cgal-aabb" in listed
     assert listed.count("only in the current run") == 2 and "grid" in listed
