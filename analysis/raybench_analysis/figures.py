@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
-from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: E402
+from matplotlib.ticker import FuncFormatter, LogLocator, MaxNLocator, NullFormatter  # noqa: E402
 from scipy.optimize import nnls  # noqa: E402
 
 DPI = 110
@@ -24,9 +24,13 @@ DPI = 110
 def _log_axis(axis, low: float, high: float) -> None:
     """A log-scale axis labelled with plain numbers (0.5, 1, 2, 5, 10), or powers of ten alone
     when it spans more than a few decades."""
-    subs = (1.0,) if high / low > 300 else (1.0, 2.0, 5.0)
-    axis.set_major_locator(LogLocator(base=10, subs=subs))
-    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    if high / low < 3:  # too narrow for 1-2-5 steps: a few evenly spaced labels
+        axis.set_major_locator(MaxNLocator(nbins=4))
+        axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.3g}"))
+    else:
+        subs = (1.0,) if high / low > 300 else (1.0, 2.0, 5.0)
+        axis.set_major_locator(LogLocator(base=10, subs=subs))
+        axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     axis.set_minor_formatter(NullFormatter())
 
 
@@ -97,6 +101,16 @@ def _legend_for_runs(fig, axes, runs: list[str]):
         handles, labels = axes[0].get_legend_handles_labels()
         fig.legend(handles, labels, title="result set", loc="upper center", bbox_to_anchor=(0.5, 0.0),
                    ncol=min(3, len(runs)), frameon=False)
+
+
+def _legend_below(fig, axes):
+    """One legend under the figure with every label of every panel once."""
+    handles = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(label, handle)
+    fig.legend(list(handles.values()), list(handles), loc="upper center", bbox_to_anchor=(0.5, 0.0),
+               ncol=min(4, len(handles)), frameon=False, fontsize=8)
 
 
 def throughput(jobs: pd.DataFrame, runs: list[str], out_dir: Path) -> str | None:
@@ -294,14 +308,9 @@ def cost_model(fits: pd.DataFrame, out_dir: Path) -> str | None:
                      f"R² = {f['R²']:.2f}, median error {f['median error']:.0%}, {f['jobs']} jobs", fontsize=9)
         ax.set_xlabel("predicted (core-ns per ray)")
         ax.set_ylabel("measured median (core-ns per ray)")
-    handles = {}  # label -> handle, once per label across the panels
-    for ax in axes:
-        for handle, label in zip(*ax.get_legend_handles_labels()):
-            handles.setdefault(label, handle)
     fig.suptitle("Cost model per accelerator: time per ray ≈ C_T · traversal steps + C_I · primitive tests", y=1.0)
     fig.tight_layout()
-    fig.legend(list(handles.values()), list(handles), loc="upper center", bbox_to_anchor=(0.5, 0.0),
-               ncol=min(4, len(handles)), frameon=False, fontsize=8)
+    _legend_below(fig, axes)
     return _save(fig, out_dir, "cost_model.png")
 
 
@@ -344,12 +353,7 @@ def bounding_volumes(jobs: pd.DataFrame, runs: list[str], out_dir: Path) -> str 
         ax.set_xlabel("cost of one volume test (ns, log scale)")
         ax.set_ylabel("volume hits with no object hit")
         ax.set_title(_facet_title(part.iloc[0]), fontsize=9)
-    handles = {}
-    for ax in axes:
-        for handle, label in zip(*ax.get_legend_handles_labels()):
-            handles.setdefault(label, handle)
     fig.suptitle("Per-object bounding volumes: tightness against test cost (lower left is better)", y=1.0)
     fig.tight_layout()
-    fig.legend(list(handles.values()), list(handles), loc="upper center", bbox_to_anchor=(0.5, 0.0),
-               ncol=min(4, len(handles)), frameon=False, fontsize=8)
+    _legend_below(fig, axes)
     return _save(fig, out_dir, "bounding_volumes.png")
