@@ -10,7 +10,7 @@
 #include <map>
 #include <memory>
 
-#include "brute.h"
+#include "brute_reference.h"
 #include "bvh.h"
 #include "registry.h"
 #include "scene_builder.h"
@@ -23,38 +23,13 @@ namespace {
 
 constexpr size_t kRaysPerGroup = 1500;  // 8 groups: 12 000 rays per scene
 
-/// A scene with everything the accelerators are checked against, made once per scene spec.
-struct Reference {
-    Scene scene;
-    std::vector<RayGroup> groups;
-    std::vector<Answers> closest, any;  // brute force, per group
-};
-
-Scene duplicates_scene() {
-    // Many copies of one triangle: SAH builders cannot split them (Embree's
-    // overlapping_primitives test), so the count-halving fallback must take over.
-    SceneBuilder b("duplicates");
-    for (int i = 0; i < 3000; ++i) b.add_triangle({0, 0, 0}, {1, 0, 0}, {0, 1, 0.5f});
-    b.add_triangle({0, 0, 1}, {1, 0, 1}, {0, 1, 1});
-    Scene s = b.finish();
-    return s;
-}
-
-const Reference& reference(const std::string& spec) {
-    static std::map<std::string, std::unique_ptr<Reference>> cache;
+/// The reference for a scene spec, made once per spec.
+const BruteReference& reference(const std::string& spec) {
+    static std::map<std::string, std::unique_ptr<BruteReference>> cache;
     auto& slot = cache[spec];
-    if (!slot) {
-        slot = std::make_unique<Reference>();
-        slot->scene = spec == "duplicates" ? duplicates_scene() : load_scene(spec).scene;
-        slot->groups = adversarial_rays(slot->scene, kRaysPerGroup, 11);
-        BruteForce brute;
-        MemoryBudget budget;
-        brute.build({slot->scene, budget, 2});
-        for (const RayGroup& g : slot->groups) {
-            slot->closest.push_back(trace(brute, g.rays, Query::Closest, 2));
-            slot->any.push_back(trace(brute, g.rays, Query::Any, 2));
-        }
-    }
+    if (!slot)
+        slot = make_brute_reference(spec == "duplicates" ? duplicates_scene() : load_scene(spec).scene,
+                                    kRaysPerGroup, 11);
     return *slot;
 }
 
@@ -89,7 +64,7 @@ class Conformance : public ::testing::TestWithParam<std::tuple<std::string, std:
 
 TEST_P(Conformance, AgreesWithBruteForce) {
     const auto& [accel_spec, scene_spec] = GetParam();
-    const Reference& ref = reference(scene_spec);
+    const BruteReference& ref = reference(scene_spec);
     CreatedAccelerator made = create_accelerator(accel_spec);
     Accelerator& accel = *made.accel;
     const uint32_t caps = accel.capabilities();
@@ -138,7 +113,7 @@ TEST_P(Conformance, AgreesWithBruteForce) {
 // Same seed, same answers and the same summed counters with one thread and with several.
 TEST_P(Conformance, DeterministicAcrossThreadCounts) {
     const auto& [accel_spec, scene_spec] = GetParam();
-    const Reference& ref = reference(scene_spec);
+    const BruteReference& ref = reference(scene_spec);
     CreatedAccelerator made = create_accelerator(accel_spec);
     const uint32_t caps = made.accel->capabilities();
     if ((!ref.scene.spheres.empty() && !(caps & kSpheres)) || (ref.scene.has_motion() && !(caps & kMotion)))

@@ -10,7 +10,7 @@
 
 #include "bounding_volumes.h"
 #include "build_info.h"
-#include "brute.h"
+#include "brute_reference.h"
 #include "bvh.h"
 #include "core/random.h"
 #include "registry.h"
@@ -23,14 +23,6 @@ namespace rb {
 namespace {
 
 const char* const kSplits[] = {"midpoint", "median", "sah", "binned-sah", "hierarchy", "lbvh", "sbvh", "incremental", "embree"};
-
-Scene coincident_scene() {
-    // Many copies of one triangle: no split separates them (see test_accelerators.cpp).
-    SceneBuilder b("duplicates");
-    for (int i = 0; i < 3000; ++i) b.add_triangle({0, 0, 0}, {1, 0, 0}, {0, 1, 0.5f});
-    b.add_triangle({0, 0, 1}, {1, 0, 1}, {0, 1, 1});
-    return b.finish();
-}
 
 Scene sliver_scene(uint32_t n) {
     // Long thin triangles in random directions across a unit cube, in two groups: spatial
@@ -70,30 +62,15 @@ Scene walls_scene(uint32_t n) {
     return b.finish();
 }
 
-struct Reference {
-    Scene scene;
-    std::vector<RayGroup> groups;
-    std::vector<Answers> closest, any;
-};
-
-const Reference& reference(const std::string& spec) {
-    static std::map<std::string, std::unique_ptr<Reference>> cache;
+const BruteReference& reference(const std::string& spec) {
+    static std::map<std::string, std::unique_ptr<BruteReference>> cache;
     auto& slot = cache[spec];
-    if (!slot) {
-        slot = std::make_unique<Reference>();
-        slot->scene = spec == "duplicates" ? coincident_scene()
-                      : spec == "slivers"  ? sliver_scene(1000)
-                      : spec == "walls"    ? walls_scene(1500)
-                                           : load_scene(spec).scene;
-        slot->groups = adversarial_rays(slot->scene, 300, 13);
-        BruteForce brute;
-        MemoryBudget budget;
-        brute.build({slot->scene, budget, 2});
-        for (const RayGroup& g : slot->groups) {
-            slot->closest.push_back(trace(brute, g.rays, Query::Closest, 2));
-            slot->any.push_back(trace(brute, g.rays, Query::Any, 2));
-        }
-    }
+    if (!slot)
+        slot = make_brute_reference(spec == "duplicates" ? duplicates_scene()
+                                    : spec == "slivers"  ? sliver_scene(1000)
+                                    : spec == "walls"    ? walls_scene(1500)
+                                                         : load_scene(spec).scene,
+                                    300, 13);
     return *slot;
 }
 
@@ -116,7 +93,7 @@ class Family : public ::testing::TestWithParam<std::string> {};
 // and its closest hits genuine hits of the reported primitive, never nearer than the true
 // closest hit; they may be farther, which the harness counts as mismatches (counted here too).
 TEST_P(Family, AgreesWithBruteForce) {
-    const Reference& ref = reference(GetParam());
+    const BruteReference& ref = reference(GetParam());
     for (const std::string& spec : family_specs()) {
         SCOPED_TRACE(spec);
         CreatedAccelerator made = create_accelerator(spec);
@@ -284,7 +261,7 @@ TEST(BvhBuilders, IncrementalDependsOnItsSeedOnly) {
 }
 
 TEST(BvhBuilders, MedianIsBalancedAndEveryBuilderStaysShallow) {
-    const Scene scene = coincident_scene();  // where SAH and midpoint find nothing to split
+    const Scene scene = duplicates_scene();  // where SAH and midpoint find nothing to split
     const std::vector<Bounds3f> boxes = boxes_of(scene);
     const BvhTree median = build(scene, boxes, BvhSplit::Median);
     EXPECT_LE(bvh_tree_depth(median), 10u);  // ceil(log2(3001 / 4)) = 10

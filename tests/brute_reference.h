@@ -1,0 +1,43 @@
+// What the conformance-style suites check accelerators against: a scene, its adversarial ray
+// groups, and brute force's closest and any-hit answers to each group.
+#pragma once
+
+#include <memory>
+
+#include "brute.h"
+#include "scene_builder.h"
+#include "trace.h"
+#include "verify.h"
+
+namespace rb {
+
+struct BruteReference {
+    Scene scene;
+    std::vector<RayGroup> groups;
+    std::vector<Answers> closest, any;  // brute force, per group
+};
+
+inline std::unique_ptr<BruteReference> make_brute_reference(Scene scene, size_t rays_per_group, uint64_t seed) {
+    auto ref = std::make_unique<BruteReference>();
+    ref->scene = std::move(scene);
+    ref->groups = adversarial_rays(ref->scene, rays_per_group, seed);
+    BruteForce brute;
+    MemoryBudget budget;
+    brute.build({ref->scene, budget, 2});
+    for (const RayGroup& g : ref->groups) {
+        ref->closest.push_back(trace(brute, g.rays, Query::Closest, 2));
+        ref->any.push_back(trace(brute, g.rays, Query::Any, 2));
+    }
+    return ref;
+}
+
+/// Many copies of one triangle and one more above them: SAH builders cannot split the copies
+/// (Embree's overlapping_primitives test), so the count-halving fallback must take over.
+inline Scene duplicates_scene() {
+    SceneBuilder b("duplicates");
+    for (int i = 0; i < 3000; ++i) b.add_triangle({0, 0, 0}, {1, 0, 0}, {0, 1, 0.5f});
+    b.add_triangle({0, 0, 1}, {1, 0, 1}, {0, 1, 1});
+    return b.finish();
+}
+
+}  // namespace rb
