@@ -15,8 +15,17 @@ float surface_offset(const Vec3f& p) {
 
 namespace {
 
-// Origins lifted off the surface, on the side the point was seen from (or the other side).
-Vec3f lifted(const SurfacePoint& s, float side = 1.0f) { return s.position + s.normal * (side * surface_offset(s.position)); }
+// Origins lifted off the surface, on the side the point was seen from.
+Vec3f lifted(const SurfacePoint& s) { return s.position + s.normal * surface_offset(s.position); }
+
+// A secondary ray leaving a surface point along dir, at the point's time.
+Ray leaving(const SurfacePoint& s, const Vec3f& dir) {
+    Ray r;
+    r.org = lifted(s);
+    r.dir = dir;
+    r.time = s.time;
+    return r;
+}
 
 // A shadow ray from a point to a target: false when they coincide.
 bool segment(const SurfacePoint& s, const Vec3f& target, Ray& r) {
@@ -110,11 +119,7 @@ std::vector<Ray> area_shadow_rays(std::span<const SurfacePoint> points, const Ar
 std::vector<Ray> mirror_rays(std::span<const SurfacePoint> points) {
     std::vector<Ray> rays;
     for (const SurfacePoint& s : points) {
-        Ray r;
-        r.org = lifted(s);
-        r.dir = normalize(reflect(s.incoming, s.normal));
-        r.time = s.time;
-        rays.push_back(r);
+        rays.push_back(leaving(s, normalize(reflect(s.incoming, s.normal))));
     }
     return rays;
 }
@@ -128,11 +133,7 @@ std::vector<Ray> glossy_rays(std::span<const SurfacePoint> points, int samples, 
         for (int k = 0; k < samples; ++k) {
             Vec3f d = lobe(mirror, exponent, rng.next(), rng.next());
             if (dot(d, s.normal) <= 0.0f) d = normalize(reflect(d, s.normal));
-            Ray r;
-            r.org = lifted(s);
-            r.dir = d;
-            r.time = s.time;
-            rays.push_back(r);
+            rays.push_back(leaving(s, d));
         }
     }
     return rays;
@@ -146,11 +147,8 @@ std::vector<Ray> occlusion_rays(std::span<const SurfacePoint> points, int sample
         for (int k = 0; k < samples; ++k) {
             int i, j, cols, rows;
             grid_cell(k, samples, i, j, cols, rows);
-            Ray r;
-            r.org = lifted(s);
-            r.dir = cosine_hemisphere(s.normal, stratum(i, cols, rng.next()), stratum(j, rows, rng.next()));
+            Ray r = leaving(s, cosine_hemisphere(s.normal, stratum(i, cols, rng.next()), stratum(j, rows, rng.next())));
             r.tmax = distance;
-            r.time = s.time;
             rays.push_back(r);
         }
     }
@@ -186,11 +184,7 @@ std::vector<Ray> diffuse_rays(std::span<const SurfacePoint> points, uint64_t see
         const SurfacePoint& s = points[i];
         ItemRandom rng(seed, i);
         const float u_phi = rng.next(), u_radius = rng.next();
-        Ray ray;
-        ray.org = lifted(s);
-        ray.dir = cosine_hemisphere(s.normal, u_radius, u_phi);
-        ray.time = s.time;
-        rays.push_back(ray);
+        rays.push_back(leaving(s, cosine_hemisphere(s.normal, u_radius, u_phi)));
     }
     return rays;
 }
